@@ -1,0 +1,1 @@
+"""Ant Colony Optimisation and exact solvers on a movement-point grid."""

@@ -1,0 +1,66 @@
+"""Exceptions of the aco package: one root."""
+
+from __future__ import annotations
+
+
+class ACOError(ValueError):
+    """Root of every error raised by :mod:`aco`.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    field : str, optional
+        The offending parameter or request field, e.g. ``"rho"`` or ``"waypoints[2]"``.
+    """
+
+    def __init__(self, message: str, *, field: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.field = field
+
+    def __str__(self) -> str:
+        return f"{self.field}: {self.message}" if self.field else self.message
+
+
+class ParameterError(ACOError):
+    """A solver parameter is out of its valid range."""
+
+
+class WaypointError(ACOError):
+    """A waypoint is outside the workspace or inside an obstacle.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    index : int
+        0-based index of the waypoint in the input.
+    nearest_free : int or None
+        1-based number of the nearest free movement point, when there is one.
+    """
+
+    def __init__(self, message: str, *, index: int, nearest_free: int | None = None) -> None:
+        super().__init__(message, field=f"waypoints[{index}]")
+        self.index = index
+        self.nearest_free = nearest_free
+
+
+class NoPathError(ACOError):
+    """No collision-free path exists for a leg.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    leg : tuple of int
+        ``(from, to)``, 0-based indices of the input waypoints.
+    """
+
+    def __init__(self, message: str, *, leg: tuple[int, int]) -> None:
+        super().__init__(message, field="waypoints")
+        self.leg = leg
+
+
+class Cancelled(ACOError):
+    """The plan was cancelled by its observer."""

@@ -1,0 +1,1 @@
+"""Meshes and primitives to the paper's movement-point grid (pure: no I/O)."""

@@ -1,0 +1,36 @@
+"""Exceptions of the geometry package: one root, each error names its field."""
+
+from __future__ import annotations
+
+
+class GeometryError(ValueError):
+    """Root of every error raised by :mod:`geometry`.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, in words a user understands.
+    field : str, optional
+        Dotted path of the offending field of the scene document, e.g.
+        ``"obstacles[2].radius"``; ``None`` when no single field is at fault.
+    """
+
+    def __init__(self, message: str, *, field: str | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.field = field
+
+    def __str__(self) -> str:
+        return f"{self.field}: {self.message}" if self.field else self.message
+
+
+class SceneError(GeometryError):
+    """The scene document is malformed or describes an impossible scene."""
+
+
+class MeshError(GeometryError):
+    """A mesh file cannot be read or is not a usable obstacle."""
+
+
+class GridLimitError(SceneError):
+    """The grid would exceed the configured cell limit."""

@@ -1,0 +1,1 @@
+"""antpath service layer: CLI, REST API, storage and MCAP recording (the only I/O)."""

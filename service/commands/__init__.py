@@ -1,0 +1,1 @@
+"""Subcommands of the ``antpath`` CLI, one module each."""
