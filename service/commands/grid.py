@@ -1,0 +1,43 @@
+"""``antpath grid SCENE``: build the movement-point grid and print its counts."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from geometry.grid import build_grid, save_npz, write_pre_txt
+from service.scenefile import load_scene_file
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("grid", help="pre-process a scene into its grid (obs, mov, S)")
+    p.add_argument("scene", help="scene file (JSON or YAML)")
+    p.add_argument("--out", help="write the grid as .npz here")
+    p.add_argument("--txt", help="write the paper's pre-processor txt file here")
+    p.add_argument("--json", action="store_true", help="print the counts as JSON")
+    p.add_argument("--max-cells", type=int, default=8_000_000, help="cell limit")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    scene = load_scene_file(args.scene, max_cells=args.max_cells)
+    grid = build_grid(scene)
+    if args.out:
+        with open(Path(args.out), "wb") as f:
+            save_npz(grid, f)
+    if args.txt:
+        with open(Path(args.txt), "w", encoding="ascii") as f:
+            write_pre_txt(grid, f)
+    stats = {"content_hash": grid.content_hash, "cells_xyz": list(grid.cells),
+             "connectivity": grid.connectivity, **grid.stats}
+    if args.json:
+        json.dump(stats, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        s = stats["seconds"]
+        print(f"cells {stats['cells']} ({' x '.join(map(str, grid.cells))}), free "
+              f"{stats['free']}, blocked {stats['blocked']}, edges {stats['edges']}")
+        print("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in s.items()))
+    return 0

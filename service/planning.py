@@ -1,0 +1,200 @@
+"""The one place where a plan is wired: grid + World + aco.plan + certification.
+
+The CLI, the API workers and replay all call :func:`run_plan`, so the same inputs and seed
+give the same path, bit for bit, everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+import secrets
+import time
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+import aco
+from aco.errors import ACOError
+from geometry.grid import Grid
+from geometry.scene import Scene
+from geometry.world import World
+
+PARAM_NAMES = ("colonies", "ants", "alpha", "beta", "xi", "rho", "lambda", "K", "w1", "w2",
+               "w3", "tau0")
+MODES = ("manual", "auto")
+ENDS = ("free", "fixed")
+
+
+class UnsafePathError(RuntimeError):
+    """A path failed certification against the original meshes: a bug, never returned."""
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """What a user asks for; the same fields on the CLI, the API and in a recording.
+
+    ``waypoints`` are world coordinates; ``points`` 1-based point numbers (exactly one of the
+    two). ``params`` uses the API's names (``lambda``, not ``lam``).
+    """
+
+    waypoints: tuple[tuple[float, float, float], ...] | None = None
+    points: tuple[int, ...] | None = None
+    mode: str = "manual"
+    end: str = "free"
+    closed: bool = False
+    preset: str = "default"
+    smooth: bool | None = None
+    seed: int | None = None
+    params: Mapping[str, float] = field(default_factory=dict)
+
+    def with_seed(self) -> PlanRequest:
+        """The same request with a concrete seed (a fresh one when none was given)."""
+        if self.seed is not None:
+            return self
+        return PlanRequest(**{**asdict(self), "seed": secrets.randbits(63)})
+
+    def to_doc(self) -> dict[str, Any]:
+        """JSON-ready form (what recordings store and replay reads back)."""
+        doc = asdict(self)
+        doc["waypoints"] = None if self.waypoints is None else [list(w) for w in self.waypoints]
+        doc["points"] = None if self.points is None else list(self.points)
+        doc["params"] = dict(self.params)
+        return doc
+
+    @classmethod
+    def from_doc(cls, doc: Mapping[str, Any]) -> PlanRequest:
+        """Inverse of :meth:`to_doc`."""
+        wp = doc.get("waypoints")
+        pts = doc.get("points")
+        return cls(waypoints=None if wp is None else tuple(tuple(map(float, w)) for w in wp),
+                   points=None if pts is None else tuple(int(p) for p in pts),
+                   mode=doc.get("mode", "manual"), end=doc.get("end", "free"),
+                   closed=bool(doc.get("closed", False)), preset=doc.get("preset", "default"),
+                   smooth=doc.get("smooth"), seed=doc.get("seed"),
+                   params=dict(doc.get("params") or {}))
+
+
+def solver_params(request: PlanRequest) -> aco.Params:
+    """The preset's parameters with the request's overrides (validated by ``aco.Params``)."""
+    unknown = set(request.params) - set(PARAM_NAMES)
+    if unknown:
+        raise ACOError(f"unknown parameter {sorted(unknown)[0]!r}",
+                       field=f"params.{sorted(unknown)[0]}")
+    base = aco.PRESETS[request.preset] if request.preset in aco.PRESETS else None
+    if base is None:
+        raise ACOError(f"unknown preset {request.preset!r}; one of {sorted(aco.PRESETS)}",
+                       field="preset")
+    overrides = {("lam" if k == "lambda" else k): v for k, v in request.params.items()}
+    return base.replace(**overrides)
+
+
+def request_targets(grid: Grid, request: PlanRequest) -> np.ndarray:
+    """The waypoints of a request in the form ``aco.plan`` takes."""
+    if (request.waypoints is None) == (request.points is None):
+        raise ACOError("give exactly one of waypoints or points", field="waypoints")
+    if request.points is not None:
+        pts = np.asarray(request.points, np.int64)
+        bad = np.nonzero((pts < 1) | (pts > grid.n_points))[0]
+        if bad.size:
+            raise ACOError(f"point {int(pts[bad[0]])} is not in 1..{grid.n_points}",
+                           field=f"points[{int(bad[0])}]")
+        return pts - 1
+    wp = np.asarray(request.waypoints, np.float64).reshape(-1, 3)
+    return wp
+
+
+def validate_request(grid: Grid, request: PlanRequest) -> aco.Params:
+    """Check a request before it is queued: parameters, mode, and every waypoint.
+
+    Raises the ``aco`` or ``geometry`` error that names the field.
+    """
+    if request.mode not in MODES:
+        raise ACOError(f"unknown mode {request.mode!r}; one of {list(MODES)}", field="mode")
+    if request.end not in ENDS:
+        raise ACOError(f"unknown end {request.end!r}; one of {list(ENDS)}", field="end")
+    params = solver_params(request)
+    targets = request_targets(grid, request)
+    if len(targets) < 2:
+        raise ACOError("at least two waypoints are needed", field="waypoints")
+    aco.resolve_waypoints(grid, targets)
+    return params
+
+
+def run_plan(scene: Scene, grid: Grid, request: PlanRequest, *, world: World | None = None,
+             observer: aco.PlanObserver | None = None) -> dict[str, Any]:
+    """Plan, smooth against the real shapes, certify, and return the result document.
+
+    Parameters
+    ----------
+    scene, grid : the scene and its grid (``grid`` built from ``scene``).
+    request : PlanRequest
+        Must carry a seed (see :meth:`PlanRequest.with_seed`).
+    world : World, optional
+        The scene's collision world, when the caller already has one.
+    observer : aco.PlanObserver, optional
+        Receives the colony events (progress bars, the MCAP recorder, the API's progress).
+
+    Returns
+    -------
+    dict
+        The object ``antpath plan --json`` prints and the API returns as ``result``.
+    """
+    if request.seed is None:
+        raise ValueError("run_plan needs a seeded request")
+    t0 = time.perf_counter()
+    params = validate_request(grid, request)
+    world = world if world is not None else World(scene)
+    result = aco.plan(grid, request_targets(grid, request), mode=request.mode, end=request.end,
+                      closed=request.closed, preset=request.preset, params=params,
+                      smooth=request.smooth, segment_free=world.segments_free,
+                      rng=np.random.default_rng(request.seed), observer=observer)
+    cert = world.certify(result.waypoints)
+    if not cert.safe:
+        seg = cert.unsafe_segments[0]
+        a, b = result.waypoints[seg], result.waypoints[seg + 1]
+        raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
+                              "obstacle; this is a bug, please report it with the recording")
+    doc = result_document(result, seed=request.seed, request=request)
+    doc["min_clearance"] = _finite(cert.min_clearance)
+    doc["waypoint_clearance"] = [_finite(c) for c in cert.waypoint_clearance]
+    doc["scene_hash"] = scene.content_hash
+    doc["seconds"] = time.perf_counter() - t0
+    return doc
+
+
+def _finite(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def result_document(result: aco.PlanResult, *, seed: int, request: PlanRequest) -> dict[str, Any]:
+    """The JSON-ready view of a :class:`aco.PlanResult` (numbers 1-based for points)."""
+    legs = []
+    for leg in result.legs:
+        legs.append({
+            "from": int(leg.from_index), "to": int(leg.to_index),
+            "length": float(leg.length), "grid_length": float(leg.grid_length),
+            "optimum": float(leg.optimum), "gap": float(leg.gap),
+            "points": [int(p) + 1 for p in leg.points],
+            "history": [_finite(h) for h in leg.history],
+        })
+    doc: dict[str, Any] = {
+        "waypoints": np.asarray(result.waypoints, np.float64).tolist(),
+        "points": [int(p) + 1 for p in result.points],
+        "order": [int(i) for i in result.order],
+        "length": float(result.length),
+        "grid_length": float(result.grid_length),
+        "legs": legs,
+        "mode": result.mode, "end": result.end, "closed": bool(result.closed),
+        "preset": result.preset, "smooth": bool(result.smooth),
+        "seed": int(seed),
+        "params": request.to_doc()["params"],
+        "seconds": float(result.seconds),
+    }
+    if result.tsp_history is not None:
+        doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
+    if result.optimal_order_length is not None:
+        doc["optimal_order_length"] = float(result.optimal_order_length)
+    return doc
