@@ -10,6 +10,7 @@ import hashlib
 import io
 import json
 import time
+import zipfile
 from dataclasses import dataclass, field
 from typing import IO, TYPE_CHECKING, Any
 
@@ -141,8 +142,9 @@ def _endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np
 def grid_from_obs(lo: NDArray[np.float64], hi: NDArray[np.float64],
                   cells: tuple[int, int, int], connectivity: str,
                   obs: NDArray[np.uint8], *, content_hash: str = "") -> Grid:
-    """A pure-lattice grid from a given occupancy (no geometry: an edge is allowed iff both
-    ends are free).
+    """A pure-lattice grid from a given occupancy.
+
+    No geometry is involved: a move is allowed iff both of its ends are free.
 
     Parameters
     ----------
@@ -283,7 +285,7 @@ def load_npz(file: IO[bytes]) -> Grid:
                                     field="npz")
             arrays = {k: z[k] for k in ("points", "obs", "mov", "allowed", "S",
                                         "workspace_min", "workspace_max")}
-    except (KeyError, ValueError, OSError) as exc:
+    except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
         if isinstance(exc, GeometryError):
             raise
         raise GeometryError(f"unreadable grid file: {exc}", field="npz") from exc
@@ -369,11 +371,19 @@ def read_pre_txt(file: IO[str]) -> Grid:
         raise GeometryError(f"missing sections {sorted(missing)}", field="pre.txt")
 
     def matrix(name: str, dtype: type) -> NDArray[Any]:
-        text = "".join(sections[name])
-        arr = np.loadtxt(io.StringIO(text), dtype=dtype, ndmin=2)
+        rows = sections[name]
+        try:
+            arr = np.loadtxt(io.StringIO("".join(rows)), dtype=dtype, ndmin=2)
+        except ValueError as exc:
+            raise GeometryError(f"section {name}: {exc}", field="pre.txt") from exc
+        if arr.shape[0] != len(rows):
+            raise GeometryError(f"section {name} is truncated", field="pre.txt")
         return arr
 
-    meta = json.loads(sections["meta"][0])
+    try:
+        meta = json.loads(sections["meta"][0])
+    except ValueError as exc:
+        raise GeometryError("section meta is not JSON", field="pre.txt") from exc
     cells = tuple(int(c) for c in meta["cells"])
     mov = matrix("mov", np.int64).astype(np.int32)
     return Grid(np.asarray(meta["workspace_min"], np.float64),
