@@ -11,7 +11,7 @@ import secrets
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -197,4 +197,35 @@ def result_document(result: aco.PlanResult, *, seed: int, request: PlanRequest) 
         doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
     if result.optimal_order_length is not None:
         doc["optimal_order_length"] = float(result.optimal_order_length)
+    return doc
+
+
+class Tee:
+    """An observer that forwards every event to several observers (``None`` skipped)."""
+
+    def __init__(self, *observers: Any) -> None:
+        self.observers = [o for o in observers if o is not None]
+
+    def colony(self, event: Any) -> None:
+        for o in self.observers:
+            o.colony(event)
+
+    def tsp_colony(self, event: Any) -> None:
+        for o in self.observers:
+            o.tsp_colony(event)
+
+
+def execute_plan(scene: Scene, grid: Grid, request: PlanRequest, *, mcap: IO[bytes] | None = None,
+                 observer: Any = None, world: World | None = None) -> dict[str, Any]:
+    """:func:`run_plan`, recorded to ``mcap`` when a binary file object is given.
+
+    The recording is finished even when the plan fails (the error is on its ``/log``).
+    """
+    if mcap is None:
+        return run_plan(scene, grid, request, world=world, observer=observer)
+    from service.recording import PlanRecorder
+
+    with PlanRecorder(mcap, scene=scene, request=request, grid=grid) as recorder:
+        doc = run_plan(scene, grid, request, world=world, observer=Tee(recorder, observer))
+        recorder.result(doc)
     return doc

@@ -1,0 +1,47 @@
+"""Progress bars for long work: shown on a terminal, quiet otherwise or with ``--quiet``."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from tqdm import tqdm
+
+
+def want_progress(quiet: bool) -> bool:
+    return not quiet and sys.stderr.isatty()
+
+
+class ProgressBar:
+    """An aco observer that draws one bar per leg (and one for the TSP colonies)."""
+
+    def __init__(self, *, enabled: bool) -> None:
+        self.enabled = enabled
+        self._bar: Any = None
+        self._key: Any = None
+
+    def _switch(self, key: Any, total: int, desc: str) -> None:
+        if key != self._key:
+            self.close()
+            self._key = key
+            self._bar = tqdm(total=total, desc=desc, unit="colony", leave=False,
+                             file=sys.stderr, dynamic_ncols=True)
+
+    def colony(self, event: Any) -> None:
+        if not self.enabled:
+            return
+        a, b = event.leg
+        self._switch(("leg", a, b), event.colonies, f"leg {a}->{b}")
+        self._bar.update(1)
+
+    def tsp_colony(self, event: Any) -> None:
+        if not self.enabled:
+            return
+        self._switch("tsp", event.colonies, "order")
+        self._bar.update(1)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+            self._key = None
