@@ -10,7 +10,7 @@ from pathlib import Path
 
 from geometry.grid import build_grid
 from service.errors import UserError
-from service.planning import PARAM_NAMES, PlanRequest, execute_plan
+from service.planning import PARAM_NAMES, PlanRequest, execute_plan, validate_request
 from service.progress import ProgressBar, want_progress
 from service.scenefile import load_scene_file
 
@@ -109,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
     request = request_from_args(args)
     scene = load_scene_file(args.scene)
     grid = build_grid(scene)
+    validate_request(grid, request)
     out = Path(args.out) if args.out else None
     run_dir = out if out is not None else Path("antpath-runs")
     run_dir.mkdir(parents=True, exist_ok=True)
