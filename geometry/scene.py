@@ -1,0 +1,629 @@
+"""Scene documents: parse, validate, normalise and hash them.
+
+A scene document is a JSON object (or an already parsed YAML mapping)::
+
+    {"workspace": {"min": [x, y, z], "max": [x, y, z]},
+     "cells": [nx, ny, nz]  or  "pitch": p,
+     "tool": {"sphere": r}  or  {"box": [hx, hy, hz]},
+     "connectivity": "26" | "18" | "6" | "paper",
+     "obstacles": [...]}
+
+See :func:`parse_scene` for every field. The module is pure: mesh bytes are handed in by the
+caller's ``load_mesh`` callback; nothing here touches the file system.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, TypeAlias
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from geometry.errors import GridLimitError, MeshError, SceneError
+from geometry.lattice import CONNECTIVITIES
+
+__all__ = [
+    "BoxObstacle",
+    "CylinderObstacle",
+    "MeshLoader",
+    "MeshObstacle",
+    "MeshSource",
+    "Obstacle",
+    "PointObstacle",
+    "Scene",
+    "SphereObstacle",
+    "Tool",
+    "load_mesh_bytes",
+    "mesh_summary",
+    "parse_scene",
+    "placement_matrix",
+    "scene_to_doc",
+]
+
+MESH_TYPES = ("stl", "obj", "ply")
+
+
+@dataclass(frozen=True)
+class MeshSource:
+    """The bytes of one mesh file, as handed in by the caller.
+
+    Attributes
+    ----------
+    name : str
+        File name shown to users, e.g. ``"cart.stl"``.
+    data : bytes
+        The mesh file, byte for byte.
+    file_type : str
+        ``"stl"``, ``"obj"`` or ``"ply"``.
+    """
+
+    name: str
+    data: bytes = field(repr=False)
+    file_type: str
+
+    @property
+    def sha256(self) -> str:
+        """Hex sha256 of :attr:`data`."""
+        return hashlib.sha256(self.data).hexdigest()
+
+
+MeshLoader: TypeAlias = Callable[[Mapping[str, Any], str], MeshSource]
+
+
+@dataclass(frozen=True)
+class Tool:
+    """The moving tool; it translates only.
+
+    Attributes
+    ----------
+    kind : {"sphere", "box"}
+        Shape of the tool.
+    size : (1,) or (3,) float64
+        Radius of the sphere, or the half-extents of the axis-aligned box.
+    """
+
+    kind: str
+    size: NDArray[np.float64]
+
+    @property
+    def reach(self) -> float:
+        """Radius of the smallest ball around the tool centre holding the tool."""
+        return float(np.linalg.norm(self.size)) if self.kind == "box" else float(self.size[0])
+
+
+@dataclass(frozen=True, eq=False)
+class MeshObstacle:
+    """A triangle mesh placed in the scene.
+
+    Attributes
+    ----------
+    source : MeshSource
+        The file it came from.
+    scale : (3,) float64
+        Per-axis scale, applied first.
+    position : (3,) float64
+        Translation, applied last.
+    rotation_deg : (3,) float64
+        ``[rx, ry, rz]`` in degrees; the placement is ``T(position) Rz Ry Rx S(scale)``.
+    mesh : trimesh.Trimesh
+        The placed mesh (world coordinates).
+    mesh_id : str or None
+        Set when the document named the mesh by ``mesh_id`` (the API's form).
+    """
+
+    source: MeshSource
+    scale: NDArray[np.float64]
+    position: NDArray[np.float64]
+    rotation_deg: NDArray[np.float64]
+    mesh: trimesh.Trimesh = field(repr=False)
+    mesh_id: str | None = None
+
+
+@dataclass(frozen=True)
+class BoxObstacle:
+    """Axis-aligned box ``[min, max]``, each a (3,) float64."""
+
+    min: NDArray[np.float64]
+    max: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SphereObstacle:
+    """Ball with ``center`` (3,) float64 and ``radius`` (float, may be 0)."""
+
+    center: NDArray[np.float64]
+    radius: float
+
+
+@dataclass(frozen=True)
+class CylinderObstacle:
+    """Solid cylinder: ``center`` (3,) float64, ``radius``, full ``height`` along ``axis``."""
+
+    center: NDArray[np.float64]
+    radius: float
+    height: float
+    axis: str
+
+
+@dataclass(frozen=True)
+class PointObstacle:
+    """The paper's point obstacles: ``indices`` (K,) int64, 0-based point indices."""
+
+    indices: NDArray[np.int64]
+
+
+Obstacle: TypeAlias = MeshObstacle | BoxObstacle | SphereObstacle | CylinderObstacle | PointObstacle
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A validated, normalised scene.
+
+    Attributes
+    ----------
+    workspace_min, workspace_max : (3,) float64
+        Corners of the box that bounds the tool's centre (its walls are not obstacles).
+    cells : tuple of int
+        ``(nx, ny, nz)``.
+    tool : Tool
+        The tool shape.
+    connectivity : str
+        ``"26"``, ``"18"``, ``"6"`` or ``"paper"``.
+    obstacles : tuple of Obstacle
+        In document order.
+    content_hash : str
+        Hex sha256 of the canonical scene (meshes replaced by the sha256 of their bytes).
+    """
+
+    workspace_min: NDArray[np.float64]
+    workspace_max: NDArray[np.float64]
+    cells: tuple[int, int, int]
+    tool: Tool
+    connectivity: str
+    obstacles: tuple[Obstacle, ...]
+    content_hash: str
+
+    @property
+    def pitch(self) -> NDArray[np.float64]:
+        """(3,) float64 cell size along X, Y, Z."""
+        return (self.workspace_max - self.workspace_min) / np.asarray(self.cells, np.float64)
+
+    @property
+    def n_points(self) -> int:
+        """Number of movement points ``nx*ny*nz``."""
+        return int(np.prod(self.cells))
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def _fail(field_path: str, message: str) -> SceneError:
+    return SceneError(message, field=field_path)
+
+
+def _check_keys(obj: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+    for key in obj:
+        if not isinstance(key, str) or key not in allowed:
+            path = f"{where}.{key}" if where else str(key)
+            raise _fail(path, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
+
+
+def _mapping(value: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise _fail(where, f"must be an object, got {type(value).__name__}")
+    return value
+
+
+def _number(value: Any, where: str, *, positive: bool = False,
+            nonnegative: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _fail(where, f"must be a number, got {type(value).__name__}")
+    try:
+        out = float(value)
+    except OverflowError:
+        raise _fail(where, "number is too large") from None
+    if not math.isfinite(out):
+        raise _fail(where, f"must be finite, got {value!r}")
+    if positive and out <= 0:
+        raise _fail(where, f"must be > 0, got {out:g}")
+    if nonnegative and out < 0:
+        raise _fail(where, f"must be >= 0, got {out:g}")
+    return out
+
+
+def _vec3(value: Any, where: str, *, positive: bool = False,
+          nonnegative: bool = False) -> NDArray[np.float64]:
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence) or len(value) != 3:
+        raise _fail(where, "must be a list of 3 numbers")
+    return np.array([_number(v, f"{where}[{i}]", positive=positive, nonnegative=nonnegative)
+                     for i, v in enumerate(value)], np.float64)
+
+
+def _integer(value: Any, where: str) -> int:
+    if isinstance(value, bool):
+        raise _fail(where, "must be an integer, got a boolean")
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)
+    if not isinstance(value, int):
+        raise _fail(where, f"must be an integer, got {value!r}")
+    return value
+
+
+def placement_matrix(scale: NDArray[np.float64], position: NDArray[np.float64],
+                     rotation_deg: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The 4x4 placement ``T(position) Rz Ry Rx S(scale)``.
+
+    Parameters
+    ----------
+    scale, position, rotation_deg : (3,) float64
+        Per-axis scale, translation and ``[rx, ry, rz]`` in degrees.
+
+    Returns
+    -------
+    (4, 4) float64
+        Homogeneous matrix acting on column vectors.
+    """
+    rx, ry, rz = np.radians(rotation_deg)
+    cx, sx, cy, sy, cz, sz = np.cos(rx), np.sin(rx), np.cos(ry), np.sin(ry), np.cos(rz), np.sin(rz)
+    mx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    my = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    mz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    out = np.eye(4)
+    out[:3, :3] = mz @ my @ mx @ np.diag(scale)
+    out[:3, 3] = position
+    return out
+
+
+def load_mesh_bytes(data: bytes, file_type: str, *, name: str,
+                    field: str | None = None) -> trimesh.Trimesh:
+    """Decode and validate one mesh file.
+
+    Parameters
+    ----------
+    data : bytes
+        The file contents.
+    file_type : {"stl", "obj", "ply"}
+        Format of ``data``.
+    name : str
+        File name used in error messages.
+    field : str, optional
+        Dotted field path for the error (defaults to ``name``).
+
+    Returns
+    -------
+    trimesh.Trimesh
+        The mesh with duplicate vertices merged and degenerate faces removed.
+
+    Raises
+    ------
+    MeshError
+        Empty or unreadable bytes, no faces, non-finite vertices or only degenerate faces.
+    """
+    where = field or name
+    ftype = str(file_type).lower().lstrip(".")
+    if ftype not in MESH_TYPES:
+        raise MeshError(f"{name}: unsupported mesh type {file_type!r}; use stl, obj or ply",
+                        field=where)
+    if not isinstance(data, bytes | bytearray) or len(data) == 0:
+        raise MeshError(f"{name}: the mesh file is empty", field=where)
+    try:
+        loaded = trimesh.load(io.BytesIO(bytes(data)), file_type=ftype, force="mesh",
+                              process=False)
+    except Exception as exc:  # trimesh raises many kinds on garbage
+        raise MeshError(f"{name}: cannot read the {ftype} file ({exc})", field=where) from None
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise MeshError(f"{name}: the mesh has no triangles", field=where)
+    vertices = np.asarray(loaded.vertices, np.float64)
+    if not np.isfinite(vertices).all():
+        raise MeshError(f"{name}: the mesh has non-finite vertex coordinates", field=where)
+    mesh = trimesh.Trimesh(vertices=vertices, faces=np.asarray(loaded.faces), process=True,
+                           validate=False)
+    keep = mesh.nondegenerate_faces(height=1e-12)
+    if not keep.any():
+        raise MeshError(f"{name}: every triangle is degenerate (zero area)", field=where)
+    if not keep.all():
+        mesh.update_faces(keep)
+        mesh.remove_unreferenced_vertices()
+    return mesh
+
+
+def mesh_summary(mesh: trimesh.Trimesh) -> dict[str, Any]:
+    """Short description of a mesh for users.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        Any mesh.
+
+    Returns
+    -------
+    dict
+        ``{"triangles": int, "bounds": [[x, y, z], [x, y, z]], "watertight": bool}``.
+    """
+    return {"triangles": int(len(mesh.faces)),
+            "bounds": np.asarray(mesh.bounds, np.float64).tolist(),
+            "watertight": bool(mesh.is_watertight)}
+
+
+# ----------------------------------------------------------------------------- parsing
+
+_TOP_KEYS = ("workspace", "cells", "pitch", "tool", "connectivity", "obstacles")
+_MESH_KEYS = ("mesh", "mesh_id", "scale", "position", "rotation_deg")
+_AXES = ("x", "y", "z")
+
+
+def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
+                canon: list[Any]) -> MeshObstacle:
+    _check_keys(ob, _MESH_KEYS, where)
+    if "mesh" in ob and "mesh_id" in ob:
+        raise _fail(where, "give either 'mesh' or 'mesh_id', not both")
+    key = "mesh" if "mesh" in ob else "mesh_id"
+    ref = ob[key]
+    if not isinstance(ref, str) or not ref:
+        raise _fail(f"{where}.{key}", "must be a non-empty string")
+    raw_scale = ob.get("scale", 1.0)
+    if isinstance(raw_scale, int | float) and not isinstance(raw_scale, bool):
+        s = _number(raw_scale, f"{where}.scale", positive=True)
+        scale = np.array([s, s, s])
+    else:
+        scale = _vec3(raw_scale, f"{where}.scale", positive=True)
+    position = _vec3(ob.get("position", [0, 0, 0]), f"{where}.position")
+    rotation = _vec3(ob.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg")
+    if load_mesh is None:
+        raise _fail(f"{where}.{key}", "mesh obstacles need a mesh loader, none was given")
+    source = load_mesh(ob, where)
+    if not isinstance(source, MeshSource):
+        raise MeshError("the mesh loader did not return a MeshSource", field=f"{where}.{key}")
+    mesh = load_mesh_bytes(source.data, source.file_type, name=source.name,
+                           field=f"{where}.{key}")
+    mesh.apply_transform(placement_matrix(scale, position, rotation))
+    sha = source.sha256
+    canon.append({"mesh_sha256": sha, "scale": scale.tolist(), "position": position.tolist(),
+                  "rotation_deg": rotation.tolist()})
+    return MeshObstacle(source=source, scale=scale, position=position, rotation_deg=rotation,
+                        mesh=mesh, mesh_id=ref if key == "mesh_id" else None)
+
+
+def _parse_points(value: Any, where: str, n_points: int, canon: list[Any]) -> PointObstacle:
+    if isinstance(value, Mapping):
+        _check_keys(value, ("from", "to"), where)
+        for k in ("from", "to"):
+            if k not in value:
+                raise _fail(f"{where}.{k}", "missing")
+        lo, hi = _integer(value["from"], f"{where}.from"), _integer(value["to"], f"{where}.to")
+        for k, v in (("from", lo), ("to", hi)):
+            if not 1 <= v <= n_points:
+                raise _fail(f"{where}.{k}", f"point {v} is out of range 1..{n_points}")
+        if hi < lo:
+            raise _fail(f"{where}.to", f"'to' ({hi}) is smaller than 'from' ({lo})")
+        numbers = np.arange(lo, hi + 1, dtype=np.int64)
+    elif isinstance(value, Sequence) and not isinstance(value, str | bytes):
+        if len(value) == 0:
+            raise _fail(where, "must list at least one point number")
+        if len(value) > n_points:
+            raise _fail(where, f"lists {len(value)} points but the grid has {n_points}")
+        numbers = np.array([_integer(v, f"{where}[{i}]") for i, v in enumerate(value)],
+                           np.int64)
+        bad = np.flatnonzero((numbers < 1) | (numbers > n_points))
+        if bad.size:
+            i = int(bad[0])
+            raise _fail(f"{where}[{i}]", f"point {numbers[i]} is out of range 1..{n_points}")
+    else:
+        raise _fail(where, "must be a list of point numbers or {'from': a, 'to': b}")
+    idx = np.unique(numbers - 1)
+    canon.append({"points": (idx + 1).tolist()})
+    return PointObstacle(indices=idx)
+
+
+def _parse_obstacle(ob: Any, where: str, n_points: int, load_mesh: MeshLoader | None,
+                    canon: list[Any]) -> Obstacle:
+    ob = _mapping(ob, where)
+    if "mesh" in ob or "mesh_id" in ob:
+        return _parse_mesh(ob, where, load_mesh, canon)
+    kinds = [k for k in ("box", "sphere", "cylinder", "points") if k in ob]
+    if len(kinds) != 1:
+        _check_keys(ob, ("mesh", "mesh_id", "box", "sphere", "cylinder", "points"), where)
+        raise _fail(where, "needs exactly one of mesh, mesh_id, box, sphere, cylinder, points")
+    kind = kinds[0]
+    _check_keys(ob, (kind,), where)
+    w = f"{where}.{kind}"
+    if kind == "points":
+        return _parse_points(ob[kind], w, n_points, canon)
+    body = _mapping(ob[kind], w)
+    if kind == "box":
+        _check_keys(body, ("min", "max"), w)
+        for k in ("min", "max"):
+            if k not in body:
+                raise _fail(f"{w}.{k}", "missing")
+        lo, hi = _vec3(body["min"], f"{w}.min"), _vec3(body["max"], f"{w}.max")
+        bad = np.flatnonzero(hi < lo)
+        if bad.size:
+            raise _fail(f"{w}.max", f"max is below min along {_AXES[int(bad[0])]}")
+        canon.append({"box": {"min": lo.tolist(), "max": hi.tolist()}})
+        return BoxObstacle(min=lo, max=hi)
+    if kind == "sphere":
+        _check_keys(body, ("center", "radius"), w)
+        for k in ("center", "radius"):
+            if k not in body:
+                raise _fail(f"{w}.{k}", "missing")
+        c = _vec3(body["center"], f"{w}.center")
+        r = _number(body["radius"], f"{w}.radius", nonnegative=True)
+        canon.append({"sphere": {"center": c.tolist(), "radius": r}})
+        return SphereObstacle(center=c, radius=r)
+    _check_keys(body, ("center", "radius", "height", "axis"), w)
+    for k in ("center", "radius", "height"):
+        if k not in body:
+            raise _fail(f"{w}.{k}", "missing")
+    c = _vec3(body["center"], f"{w}.center")
+    r = _number(body["radius"], f"{w}.radius", nonnegative=True)
+    h = _number(body["height"], f"{w}.height", nonnegative=True)
+    axis = body.get("axis", "z")
+    if axis not in _AXES:
+        raise _fail(f"{w}.axis", f"must be 'x', 'y' or 'z', got {axis!r}")
+    canon.append({"cylinder": {"center": c.tolist(), "radius": r, "height": h, "axis": axis}})
+    return CylinderObstacle(center=c, radius=r, height=h, axis=axis)
+
+
+def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
+                max_cells: int = 8_000_000) -> Scene:
+    """Validate a scene document and build the :class:`Scene`.
+
+    Parameters
+    ----------
+    doc : Mapping
+        The document (see the module docstring). ``cells`` gives ``[nx, ny, nz]``;
+        alternatively ``pitch`` gives ``cells = max(1, round(extent / pitch))`` per axis, and
+        the actual pitch is then ``extent / cells`` (not exactly ``pitch``). ``tool`` defaults
+        to the cell's own box (half-extents ``pitch / 2``); ``connectivity`` to ``"26"``.
+        Obstacles: ``{"mesh": name | "mesh_id": sha, "scale", "position",
+        "rotation_deg"}`` placed as ``T(position) Rz Ry Rx S(scale)`` (scale a number or 3
+        numbers, default 1; rotations in degrees about the mesh's own origin, X first);
+        ``{"box": {"min", "max"}}``; ``{"sphere": {"center", "radius"}}``;
+        ``{"cylinder": {"center", "radius", "height", "axis"}}`` (full height, axis default
+        "z"); ``{"points": [n, ...]}`` or ``{"points": {"from": a, "to": b}}`` (1-based,
+        inclusive).
+    load_mesh : callable, optional
+        ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
+        has mesh obstacles.
+    max_cells : int, optional
+        Upper limit of ``nx*ny*nz``.
+
+    Returns
+    -------
+    Scene
+        The validated scene.
+
+    Raises
+    ------
+    SceneError
+        Malformed or impossible document; ``.field`` names the field.
+    GridLimitError
+        Too many cells.
+    MeshError
+        A mesh cannot be read or is unusable.
+    """
+    doc = _mapping(doc, "scene")
+    _check_keys(doc, _TOP_KEYS, "")
+    if "workspace" not in doc:
+        raise _fail("workspace", "missing")
+    ws = _mapping(doc["workspace"], "workspace")
+    _check_keys(ws, ("min", "max"), "workspace")
+    for k in ("min", "max"):
+        if k not in ws:
+            raise _fail(f"workspace.{k}", "missing")
+    lo, hi = _vec3(ws["min"], "workspace.min"), _vec3(ws["max"], "workspace.max")
+    bad = np.flatnonzero(hi <= lo)
+    if bad.size:
+        raise _fail("workspace.max", f"must be above workspace.min along {_AXES[int(bad[0])]} "
+                                     "(the workspace needs a positive volume)")
+    extent = hi - lo
+    if "cells" in doc and "pitch" in doc:
+        raise _fail("cells", "give either 'cells' or 'pitch', not both")
+    if "cells" in doc:
+        raw = doc["cells"]
+        if isinstance(raw, str | bytes) or not isinstance(raw, Sequence) or len(raw) != 3:
+            raise _fail("cells", "must be a list of 3 integers [nx, ny, nz]")
+        counts = [_integer(v, f"cells[{i}]") for i, v in enumerate(raw)]
+        for i, c in enumerate(counts):
+            if c <= 0:
+                raise _fail(f"cells[{i}]", f"must be >= 1, got {c}")
+    elif "pitch" in doc:
+        p = _number(doc["pitch"], "pitch", positive=True)
+        ratio = extent / p
+        if not np.all(ratio < 1e12):
+            raise GridLimitError(f"pitch {p:g} gives far more than {max_cells} cells",
+                                 field="pitch")
+        counts = [max(1, round(float(x))) for x in ratio]
+    else:
+        raise _fail("cells", "missing: give 'cells' [nx, ny, nz] or 'pitch'")
+    total = counts[0] * counts[1] * counts[2]
+    if total > max_cells:
+        raise GridLimitError(f"{counts[0]}x{counts[1]}x{counts[2]} = {total} cells exceeds "
+                             f"the limit of {max_cells}",
+                             field="cells" if "cells" in doc else "pitch")
+    cells = (int(counts[0]), int(counts[1]), int(counts[2]))
+    pitch = extent / np.asarray(cells, np.float64)
+
+    tool_doc = doc.get("tool")
+    if tool_doc is None:
+        tool = Tool("box", pitch / 2)
+    else:
+        tool_doc = _mapping(tool_doc, "tool")
+        _check_keys(tool_doc, ("sphere", "box"), "tool")
+        if len(tool_doc) != 1:
+            raise _fail("tool", "needs exactly one of 'sphere' or 'box'")
+        if "sphere" in tool_doc:
+            r = _number(tool_doc["sphere"], "tool.sphere", nonnegative=True)
+            if 2 * r > extent.min():
+                raise _fail("tool.sphere", f"a sphere of radius {r:g} does not fit in the "
+                                           f"workspace (smallest extent {extent.min():g})")
+            tool = Tool("sphere", np.array([r]))
+        else:
+            h = _vec3(tool_doc["box"], "tool.box", nonnegative=True)
+            if np.any(2 * h > extent):
+                raise _fail("tool.box", "the box tool is larger than the workspace")
+            tool = Tool("box", h)
+
+    conn = doc.get("connectivity", "26")
+    if isinstance(conn, int) and not isinstance(conn, bool):
+        conn = str(conn)
+    if conn not in CONNECTIVITIES:
+        raise _fail("connectivity", f"must be one of {', '.join(CONNECTIVITIES)}, got {conn!r}")
+
+    raw_obs = doc.get("obstacles", [])
+    if isinstance(raw_obs, str | bytes) or not isinstance(raw_obs, Sequence):
+        raise _fail("obstacles", "must be a list")
+    canon: list[Any] = []
+    obstacles = tuple(_parse_obstacle(ob, f"obstacles[{i}]", total, load_mesh, canon)
+                      for i, ob in enumerate(raw_obs))
+    canonical = {"workspace": {"min": lo.tolist(), "max": hi.tolist()}, "cells": list(cells),
+                 "tool": {tool.kind: tool.size.tolist()}, "connectivity": conn,
+                 "obstacles": canon}
+    digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
+                            .encode()).hexdigest()
+    return Scene(workspace_min=lo, workspace_max=hi, cells=cells, tool=tool,
+                 connectivity=conn, obstacles=obstacles, content_hash=digest)
+
+
+def scene_to_doc(scene: Scene) -> dict[str, Any]:
+    """The canonical document of a scene; ``parse_scene`` of it gives the same scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        A parsed scene.
+
+    Returns
+    -------
+    dict
+        JSON-ready document with explicit ``cells``, ``tool`` and ``connectivity``; meshes as
+        ``{"mesh": name, ...}`` or ``{"mesh_id": sha, ...}``; points 1-based.
+    """
+    obs: list[dict[str, Any]] = []
+    for ob in scene.obstacles:
+        if isinstance(ob, MeshObstacle):
+            ref = {"mesh_id": ob.mesh_id} if ob.mesh_id else {"mesh": ob.source.name}
+            obs.append({**ref, "scale": ob.scale.tolist(), "position": ob.position.tolist(),
+                        "rotation_deg": ob.rotation_deg.tolist()})
+        elif isinstance(ob, BoxObstacle):
+            obs.append({"box": {"min": ob.min.tolist(), "max": ob.max.tolist()}})
+        elif isinstance(ob, SphereObstacle):
+            obs.append({"sphere": {"center": ob.center.tolist(), "radius": ob.radius}})
+        elif isinstance(ob, CylinderObstacle):
+            obs.append({"cylinder": {"center": ob.center.tolist(), "radius": ob.radius,
+                                     "height": ob.height, "axis": ob.axis}})
+        else:
+            obs.append({"points": (ob.indices + 1).tolist()})
+    tool: dict[str, Any] = ({"sphere": float(scene.tool.size[0])} if scene.tool.kind == "sphere"
+                            else {"box": scene.tool.size.tolist()})
+    return {"workspace": {"min": scene.workspace_min.tolist(),
+                          "max": scene.workspace_max.tolist()},
+            "cells": list(scene.cells), "tool": tool, "connectivity": scene.connectivity,
+            "obstacles": obs}
