@@ -1,1 +1,38 @@
-"""Ant Colony Optimisation and exact solvers on a movement-point grid."""
+"""Ant Colony Optimisation and exact solvers on a movement-point grid.
+
+The public API: :func:`plan`, :data:`PRESETS`, :class:`Params`, :class:`PlanResult`,
+:class:`LegResult`, the observer events :class:`ColonyEvent` / :class:`TspEvent`, and the
+roulette wheel :func:`roulette_wheel` of the paper's section 2.2.5.
+"""
+
+from aco.errors import (
+    ACOError,
+    AntsFailedError,
+    Cancelled,
+    NoPathError,
+    ParameterError,
+    WaypointError,
+)
+from aco.params import PRESETS, Params
+from aco.planner import plan
+from aco.result import ColonyEvent, LegResult, PlanEvent, PlanObserver, PlanResult, TspEvent
+from aco.roulette import roulette_wheel
+
+__all__ = [
+    "PRESETS",
+    "ACOError",
+    "AntsFailedError",
+    "Cancelled",
+    "ColonyEvent",
+    "LegResult",
+    "NoPathError",
+    "ParameterError",
+    "Params",
+    "PlanEvent",
+    "PlanObserver",
+    "PlanResult",
+    "TspEvent",
+    "WaypointError",
+    "plan",
+    "roulette_wheel",
+]

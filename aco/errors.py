@@ -64,3 +64,11 @@ class NoPathError(ACOError):
 
 class Cancelled(ACOError):
     """The plan was cancelled by its observer."""
+
+
+class AntsFailedError(NoPathError):
+    """A collision-free path exists for a leg, but no ant of any colony reached its end.
+
+    Raised by the ant presets (typically ``"paper"`` on large or maze-like grids, where its
+    ants die in pockets); the exact preset or more colonies / ``max_steps`` help.
+    """

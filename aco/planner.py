@@ -1,0 +1,306 @@
+"""``aco.plan``: waypoints on a grid -> legs (ants or Dijkstra) -> order (auto) -> path."""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from aco.colony import solve_leg
+from aco.errors import ACOError, AntsFailedError, NoPathError, ParameterError, WaypointError
+from aco.exact import CostToGo, best_order, order_length, two_opt
+from aco.graph import MoveGraph, move_graph, path_length
+from aco.params import SMOOTH_DEFAULT, Params, preset_params
+from aco.result import ColonyEvent, LegResult, PlanObserver, PlanResult, TspEvent
+from aco.smooth import SegmentFree, shortcut
+from aco.tsp import solve_order
+
+if TYPE_CHECKING:
+    from geometry.grid import Grid
+
+__all__ = ["plan", "resolve_waypoints"]
+
+MODES = ("manual", "auto")
+ENDS = ("free", "fixed")
+
+
+def resolve_waypoints(grid: Grid, waypoints: NDArray[Any]) -> NDArray[np.int64]:
+    """Movement points of the waypoints, checked.
+
+    Parameters
+    ----------
+    grid : Grid
+        Uses ``points``, ``obs`` and ``locate``.
+    waypoints : (K, 3) float64 or (K,) int
+        World coordinates (a waypoint belongs to the point whose cell contains it) or
+        0-based point indices.
+
+    Returns
+    -------
+    (K,) int64
+        0-based point indices.
+
+    Raises
+    ------
+    WaypointError
+        A waypoint outside the workspace or on an obstacle point; ``nearest_free`` is the
+        1-based number of the free point closest to it.
+    ACOError
+        Fewer than two waypoints or a malformed array (``field="waypoints"``).
+    """
+    w = np.asarray(waypoints)
+    points = np.asarray(grid.points, np.float64)
+    n = points.shape[0]
+    if w.ndim == 1 and w.dtype.kind in "iu":
+        idx = w.astype(np.int64)
+        bad = (idx < 0) | (idx >= n)
+        xyz = points[np.clip(idx, 0, max(n - 1, 0))]
+    elif w.ndim == 2 and w.shape[1] == 3 and w.dtype.kind in "iuf":
+        xyz = w.astype(np.float64)
+        idx = np.asarray(grid.locate(xyz), np.int64)
+        bad = idx < 0
+        xyz = np.where(np.isfinite(xyz), xyz, 0.0)
+    else:
+        raise ACOError(f"expected (K, 3) coordinates or (K,) point indices, got shape "
+                       f"{w.shape} of {w.dtype}", field="waypoints")
+    if idx.size < 2:
+        raise ACOError(f"need at least 2 waypoints, got {idx.size}", field="waypoints")
+    free = np.asarray(grid.obs) == 1
+    free_idx = np.flatnonzero(free)
+
+    def nearest(i: int) -> int | None:
+        if free_idx.size == 0:
+            return None
+        d = np.linalg.norm(points[free_idx] - xyz[i], axis=1)
+        return int(free_idx[np.argmin(d)]) + 1
+
+    for i in range(idx.size):
+        if bad[i]:
+            nf = nearest(i)
+            raise WaypointError(f"waypoint {i} is outside the workspace; nearest free point "
+                                f"is {nf}", index=i, nearest_free=nf)
+        if not free[idx[i]]:
+            nf = nearest(i)
+            raise WaypointError(f"waypoint {i} lies in an obstacle (point {idx[i] + 1}); "
+                                f"nearest free point is {nf}", index=i, nearest_free=nf)
+    return idx
+
+
+class _Legs:
+    """Per-plan state: cost-to-go fields by target point and the solved legs."""
+
+    def __init__(self, graph: MoveGraph, idx: NDArray[np.int64], p: Params, exact: bool,
+                 rng: np.random.Generator, observer: PlanObserver | None, t0: float) -> None:
+        self.graph, self.idx, self.p, self.exact = graph, idx, p, exact
+        self.rng, self.observer, self.t0 = rng, observer, t0
+        self.fields: dict[int, CostToGo] = {}
+        self.solved: dict[tuple[int, int], tuple[NDArray[np.int64], float,
+                                                 NDArray[np.float64]]] = {}
+        self.count = 0
+        self.steps = 0
+
+    def field(self, point: int) -> CostToGo:
+        if point not in self.fields:
+            self.fields[point] = CostToGo(self.graph, point)
+        return self.fields[point]
+
+    def optimum(self, a: int, b: int) -> float:
+        """Grid optimum of leg ``a -> b``, summed like every other path length."""
+        s, t = int(self.idx[a]), int(self.idx[b])
+        path = self.field(t).path_from(s)
+        if path is None:
+            raise NoPathError(f"no collision-free path from waypoint {a} to waypoint {b} "
+                              f"(points {s + 1} -> {t + 1})", leg=(a, b))
+        return path_length(self.graph.points, path)
+
+    def solve(self, a: int, b: int) -> None:
+        s, t = int(self.idx[a]), int(self.idx[b])
+        self.optimum(a, b)
+        empty = np.zeros(0 if self.exact else self.p.colonies)
+        if s == t:
+            self.solved[(a, b)] = (np.array([s], np.int64), 0.0, empty)
+            return
+        f = self.field(t)
+        if self.exact:
+            path = f.path_from(s)
+            assert path is not None
+            self.solved[(a, b)] = (path, path_length(self.graph.points, path), empty)
+            return
+        leg_index, colonies = self.count, self.p.colonies
+        self.count += 1
+        obs = self.observer
+
+        def on_colony(c: int, pts: NDArray[np.int64] | None, best: float, mean: float,
+                      so_far: float) -> None:
+            if obs is not None:
+                obs(ColonyEvent((a, b), leg_index, c, colonies, pts, best, mean, so_far,
+                                time.perf_counter() - self.t0))
+
+        run = solve_leg(self.graph, s, t, self.p, self.rng, field=f, on_colony=on_colony)
+        self.steps += run.steps
+        if run.points is None:
+            raise AntsFailedError(
+                f"no ant reached waypoint {b} from waypoint {a} in {colonies} colonies "
+                f"(a path of length {f.h[s]:.6g} exists)", leg=(a, b))
+        self.solved[(a, b)] = (run.points, path_length(self.graph.points, run.points),
+                               run.history)
+
+    def get(self, a: int, b: int) -> tuple[NDArray[np.int64], float, NDArray[np.float64]]:
+        if (a, b) in self.solved:
+            return self.solved[(a, b)]
+        path, length, hist = self.solved[(b, a)]
+        return path[::-1].copy(), length, hist
+
+
+def plan(grid: Grid, waypoints: NDArray[Any], *, mode: str = "manual", end: str = "free",
+         closed: bool = False, preset: str = "default",
+         params: Params | dict[str, Any] | None = None, smooth: bool | None = None,
+         segment_free: SegmentFree | None = None, rng: np.random.Generator,
+         observer: PlanObserver | None = None) -> PlanResult:
+    """Plan a collision-free path through waypoints on a movement-point grid.
+
+    Parameters
+    ----------
+    grid : Grid
+        The grid (only ``points``, ``obs``, ``mov``, ``allowed``, ``S`` and ``locate`` are
+        used).
+    waypoints : (K, 3) float64 or (K,) int
+        World coordinates or 0-based point indices, ``K >= 2``. The path starts and ends at
+        the waypoints' points (cell centres).
+    mode : {"manual", "auto"}
+        ``"manual"``: legs in input order. ``"auto"``: the order is chosen over the legs
+        between every pair of waypoints (``Dtsp``), starting at waypoint 0.
+    end : {"free", "fixed"}
+        Auto mode: the order ends anywhere (the paper) or at the last waypoint.
+    closed : bool
+        Return to waypoint 0 at the end (both modes).
+    preset : {"paper", "default", "exact"}
+        See :data:`aco.PRESETS`.
+    params : Params or dict, optional
+        Replaces (a ``Params``) or overrides (a ``dict``) the preset's parameters.
+    smooth : bool, optional
+        Shortcut the legs with ``segment_free``; ``None`` = the preset's default (on, off
+        for ``"paper"``; skipped without a ``segment_free``).
+    segment_free : callable, optional
+        ``(a (M, 3), b (M, 3)) -> (M,) bool``, True where a straight move is collision-free.
+    rng : numpy.random.Generator
+        The only source of randomness (same seed, same inputs: the same result).
+    observer : callable, optional
+        Receives a :class:`ColonyEvent` per colony per leg and a :class:`TspEvent` per TSP
+        colony; raising :class:`aco.errors.Cancelled` aborts the plan.
+
+    Returns
+    -------
+    PlanResult
+
+    Raises
+    ------
+    ParameterError
+        Bad parameters or options (``.field`` names it).
+    WaypointError
+        A waypoint outside the workspace or in an obstacle.
+    NoPathError
+        No collision-free path for a leg (``AntsFailedError``: one exists, the ants found
+        none).
+    """
+    t0 = time.perf_counter()
+    p = preset_params(preset, params)
+    if mode not in MODES:
+        raise ParameterError(f"must be one of {MODES}, got {mode!r}", field="mode")
+    if end not in ENDS:
+        raise ParameterError(f"must be one of {ENDS}, got {end!r}", field="end")
+    if not isinstance(closed, bool):
+        raise ParameterError(f"must be a bool, got {closed!r}", field="closed")
+    if closed and end == "fixed":
+        raise ParameterError("a closed tour ends at its start; use end='free'", field="end")
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("must be a numpy.random.Generator", field="rng")
+    if smooth is True and segment_free is None:
+        raise ParameterError("smoothing needs a segment_free callable", field="segment_free")
+    do_smooth = (SMOOTH_DEFAULT[preset] if smooth is None else bool(smooth))
+    do_smooth = do_smooth and segment_free is not None
+    exact = preset == "exact"
+
+    idx = resolve_waypoints(grid, waypoints)
+    k = idx.size
+    graph = move_graph(grid)
+    legs = _Legs(graph, idx, p, exact, rng, observer, t0)
+    tsp_history = np.zeros(0)
+    dtsp: NDArray[np.float64] | None = None
+    opt_order: tuple[int, ...] | None = None
+    opt_len: float | None = None
+    opt_exact = False
+
+    if mode == "manual":
+        order = list(range(k)) + ([0] if closed else [])
+        pairs = list(zip(order[:-1], order[1:], strict=True))
+        for a, b in pairs:
+            legs.optimum(a, b)
+        for a, b in pairs:
+            legs.solve(a, b)
+    else:
+        pairs = [(a, b) for a in range(k) for b in range(k)
+                 if a < b or (a > b and not graph.symmetric)]
+        d_opt = np.zeros((k, k))
+        for a, b in pairs:
+            d_opt[a, b] = legs.optimum(a, b)
+            if graph.symmetric:
+                d_opt[b, a] = d_opt[a, b]
+        order_x, opt_len, opt_exact = best_order(d_opt, end=end, closed=closed)
+        if p.two_opt and not opt_exact:
+            order_x = two_opt(d_opt, order_x, end=end, closed=closed)
+            opt_len = order_length(d_opt, order_x)
+        opt_order = tuple(order_x)
+        for a, b in pairs:
+            legs.solve(a, b)
+        dtsp = np.zeros((k, k))
+        for a in range(k):
+            for b in range(k):
+                if a != b:
+                    dtsp[a, b] = legs.get(a, b)[1]
+        if exact:
+            order = list(order_x)
+        else:
+            def on_tsp(c: int, o: list[int], length: float, so_far: float) -> None:
+                if observer is not None:
+                    observer(TspEvent(c, p.colonies, tuple(o), length, so_far))
+
+            order, _, tsp_history = solve_order(dtsp, p, rng, end=end, closed=closed,
+                                                on_colony=on_tsp)
+
+    return _assemble(graph, legs, order, do_smooth, segment_free, tsp_history, dtsp,
+                     opt_order, opt_len, opt_exact, mode, end, closed, preset, p, t0)
+
+
+def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], do_smooth: bool,
+              segment_free: SegmentFree | None, tsp_history: NDArray[np.float64],
+              dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
+              opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,
+              preset: str, p: Params, t0: float) -> PlanResult:
+    """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`."""
+    pts = graph.points
+    pairs = list(zip(order[:-1], order[1:], strict=True))
+    paths = [legs.get(a, b) for a, b in pairs]
+    if do_smooth and segment_free is not None:
+        keep = shortcut([pts[path] for path, _, _ in paths], segment_free)
+        vertices = [path[kk] for (path, _, _), kk in zip(paths, keep, strict=True)]
+    else:
+        vertices = [path for path, _, _ in paths]
+    out: list[LegResult] = []
+    for (a, b), (path, glen, hist), vert in zip(pairs, paths, vertices, strict=True):
+        opt = legs.optimum(a, b)
+        gap = glen / opt - 1.0 if opt > 0 else 0.0
+        gap = 0.0 if abs(gap) < 1e-12 else gap  # equal lengths summed along other paths
+        out.append(LegResult(a, b, path, vert, pts[vert].copy(), path_length(pts, vert), glen,
+                             opt, gap, hist))
+    joined = np.concatenate([vertices[0]] + [v[1:] for v in vertices[1:]]).astype(np.int64)
+    return PlanResult(
+        waypoints=pts[joined].copy(), points=joined, order=tuple(order),
+        length=float(sum(lg.length for lg in out)),
+        grid_length=float(sum(lg.grid_length for lg in out)), legs=tuple(out),
+        tsp_history=tsp_history, dtsp=dtsp, optimal_order=opt_order,
+        optimal_order_length=opt_len, optimal_order_exact=opt_exact, mode=mode, end=end,
+        closed=closed, preset=preset, params=p, smoothed=do_smooth,
+        ant_steps=legs.steps, seconds=time.perf_counter() - t0)

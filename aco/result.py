@@ -1,0 +1,173 @@
+"""Results of a plan and the events an observer receives while it runs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from aco.params import Params
+
+__all__ = ["ColonyEvent", "LegResult", "PlanEvent", "PlanObserver", "PlanResult", "TspEvent"]
+
+
+@dataclass(frozen=True)
+class ColonyEvent:
+    """One colony of one leg is done (also for the ``Dtsp`` legs of the auto mode).
+
+    Attributes
+    ----------
+    leg : tuple of int
+        ``(from, to)``, 0-based input waypoint indices.
+    leg_index : int
+        Running number of the leg solved in this plan (0-based).
+    colony, colonies : int
+        0-based colony number and the number of colonies.
+    best_points : (q,) int64 or None
+        The colony's best path (0-based points), ``None`` if no ant arrived.
+    best_length, mean_length : float
+        Its length and the mean over the ants that arrived (``inf`` when none did).
+    best_so_far : float
+        Best length of this leg so far.
+    elapsed : float
+        Seconds since the plan started.
+    """
+
+    leg: tuple[int, int]
+    leg_index: int
+    colony: int
+    colonies: int
+    best_points: NDArray[np.int64] | None
+    best_length: float
+    mean_length: float
+    best_so_far: float
+    elapsed: float
+
+
+@dataclass(frozen=True)
+class TspEvent:
+    """One colony of the order search (auto mode) is done.
+
+    Attributes
+    ----------
+    colony, colonies : int
+        0-based colony number and the number of colonies.
+    order : tuple of int
+        The colony's best order (0-based waypoints; closed tours repeat the first).
+    length : float
+        Its length on ``Dtsp``.
+    best_so_far : float
+        Best order length so far.
+    """
+
+    colony: int
+    colonies: int
+    order: tuple[int, ...]
+    length: float
+    best_so_far: float
+
+
+PlanEvent = ColonyEvent | TspEvent
+#: Receives every event; raising :class:`aco.errors.Cancelled` aborts the plan.
+PlanObserver = Callable[[PlanEvent], None]
+
+
+@dataclass(frozen=True)
+class LegResult:
+    """One leg of the final path.
+
+    Attributes
+    ----------
+    from_index, to_index : int
+        0-based input waypoint indices of the leg's ends.
+    points : (q,) int64
+        The grid path (0-based movement points, start to end; the paper's ``storemat`` row).
+    vertices : (v,) int64
+        The points kept as vertices after smoothing (all of ``points`` when not smoothed).
+    waypoints : (v, 3) float64
+        Their coordinates.
+    length : float
+        Length of the (smoothed) leg.
+    grid_length : float
+        Length of the grid path, equation (11): the solver's answer.
+    optimum : float
+        Shortest grid path length on the same move graph (Dijkstra).
+    gap : float
+        ``grid_length / optimum - 1`` (0 for a leg of length 0).
+    history : (colonies,) float64
+        Best length per colony (the paper's ``Ddiag``; empty for the exact preset).
+    """
+
+    from_index: int
+    to_index: int
+    points: NDArray[np.int64]
+    vertices: NDArray[np.int64]
+    waypoints: NDArray[np.float64]
+    length: float
+    grid_length: float
+    optimum: float
+    gap: float
+    history: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The planned path.
+
+    Attributes
+    ----------
+    waypoints : (P, 3) float64
+        Vertices of the final path (legs joined, smoothed when smoothing was on).
+    points : (P,) int64
+        Their 0-based movement points.
+    order : tuple of int
+        0-based input waypoints in visiting order (a closed tour repeats the first at the
+        end); ``0..K-1`` in manual mode.
+    length : float
+        Length of the final path.
+    grid_length : float
+        Sum of the legs' grid path lengths.
+    legs : tuple of LegResult
+        In visiting order.
+    tsp_history : (colonies,) float64
+        Best order length per TSP colony (``tspDdiag``); empty in manual mode and for the
+        exact preset.
+    dtsp : (K, K) float64 or None
+        The solver's leg lengths between every pair of waypoints (auto mode).
+    optimal_order : tuple of int or None
+        The best order on the exact leg lengths (auto mode).
+    optimal_order_length : float or None
+        Its length: the grid optimum of the whole auto problem when ``optimal_order_exact``.
+    optimal_order_exact : bool
+        Held-Karp proved ``optimal_order`` (at most 12 waypoints); else it is 2-opt's.
+    mode, end, closed, preset, params
+        The request.
+    smoothed : bool
+        Whether the legs were shortcut.
+    ant_steps : int
+        Moves made by all ants of the plan.
+    seconds : float
+        Wall time of the plan.
+    """
+
+    waypoints: NDArray[np.float64]
+    points: NDArray[np.int64]
+    order: tuple[int, ...]
+    length: float
+    grid_length: float
+    legs: tuple[LegResult, ...]
+    tsp_history: NDArray[np.float64]
+    dtsp: NDArray[np.float64] | None
+    optimal_order: tuple[int, ...] | None
+    optimal_order_length: float | None
+    optimal_order_exact: bool
+    mode: str
+    end: str
+    closed: bool
+    preset: str
+    params: Params
+    smoothed: bool
+    ant_steps: int
+    seconds: float
