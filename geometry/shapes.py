@@ -1,0 +1,568 @@
+"""Exact triangle-mesh kernels (numba) behind :class:`geometry.world.World`.
+
+Everything here works on a triangle soup ``(T, 3, 3) float64`` and answers in double
+precision, conservatively: "touching" includes contact within ``tol``.
+
+* :class:`TriangleBins` registers every triangle in the uniform bins that meet its bounding
+  box grown by ``reach``; a query point's bin then lists every triangle within ``reach`` of it.
+* :func:`point_query` gives, per point, whether the tool touches a triangle and the distance to
+  the nearest triangle (capped at the bins' reach).
+* :func:`segment_hits` tests the swept tool (capsule, or box swept along the segment) against
+  the triangles of the segment midpoint's bin.
+* :func:`inside_parity` is the even-odd ray test along a coordinate axis.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["TriangleBins", "close_open_boundary", "inside_parity", "point_query",
+           "segment_hits"]
+
+
+def close_open_boundary(vertices: NDArray[np.float64],
+                        faces: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Triangles that cap the holes of an open mesh (empty for a closed one).
+
+    Parameters
+    ----------
+    vertices : (V, 3) float64
+        Mesh vertices, duplicates merged.
+    faces : (F, 3) int64
+        Triangles.
+
+    Returns
+    -------
+    (C, 3, 3) float64
+        One triangle per edge used by an odd number of faces, joining the edge to the centroid
+        of its connected component of such edges. Afterwards every edge is used an even number
+        of times, so the surface bounds a well-defined even-odd inside.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    uniq, counts = np.unique(edges, axis=0, return_counts=True)
+    odd = uniq[counts % 2 == 1]
+    if odd.size == 0:
+        return np.zeros((0, 3, 3))
+    n = len(vertices)
+    graph = coo_matrix((np.ones(len(odd)), (odd[:, 0], odd[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    # Strategy: centroid of each component's vertices via bincount, one cap per odd edge.
+    used = np.unique(odd)
+    sums = np.stack([np.bincount(label[used], weights=vertices[used, k], minlength=n)
+                     for k in range(3)], axis=1)
+    cnt = np.bincount(label[used], minlength=n)
+    centroid = sums / np.maximum(cnt, 1)[:, None]
+    return np.stack([vertices[odd[:, 0]], vertices[odd[:, 1]], centroid[label[odd[:, 0]]]],
+                    axis=1)
+
+
+# --------------------------------------------------------------------------- scalar kernels
+
+
+@nb.njit(cache=True, inline="always")
+def _dot(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> float:
+    return ax * bx + ay * by + az * bz
+
+
+@nb.njit(cache=True)
+def _pt_tri_d2(p: NDArray[np.float64], t: NDArray[np.float64]) -> float:
+    """Squared distance point-triangle (closest-feature regions, Ericson 5.1.5)."""
+    ax, ay, az = t[0, 0], t[0, 1], t[0, 2]
+    abx, aby, abz = t[1, 0] - ax, t[1, 1] - ay, t[1, 2] - az
+    acx, acy, acz = t[2, 0] - ax, t[2, 1] - ay, t[2, 2] - az
+    apx, apy, apz = p[0] - ax, p[1] - ay, p[2] - az
+    d1 = _dot(abx, aby, abz, apx, apy, apz)
+    d2 = _dot(acx, acy, acz, apx, apy, apz)
+    if d1 <= 0.0 and d2 <= 0.0:
+        return apx * apx + apy * apy + apz * apz
+    bpx, bpy, bpz = p[0] - t[1, 0], p[1] - t[1, 1], p[2] - t[1, 2]
+    d3 = _dot(abx, aby, abz, bpx, bpy, bpz)
+    d4 = _dot(acx, acy, acz, bpx, bpy, bpz)
+    if d3 >= 0.0 and d4 <= d3:
+        return bpx * bpx + bpy * bpy + bpz * bpz
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        v = d1 / (d1 - d3)
+        qx, qy, qz = apx - v * abx, apy - v * aby, apz - v * abz
+        return qx * qx + qy * qy + qz * qz
+    cpx, cpy, cpz = p[0] - t[2, 0], p[1] - t[2, 1], p[2] - t[2, 2]
+    d5 = _dot(abx, aby, abz, cpx, cpy, cpz)
+    d6 = _dot(acx, acy, acz, cpx, cpy, cpz)
+    if d6 >= 0.0 and d5 <= d6:
+        return cpx * cpx + cpy * cpy + cpz * cpz
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        w = d2 / (d2 - d6)
+        qx, qy, qz = apx - w * acx, apy - w * acy, apz - w * acz
+        return qx * qx + qy * qy + qz * qz
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        bcx, bcy, bcz = t[2, 0] - t[1, 0], t[2, 1] - t[1, 1], t[2, 2] - t[1, 2]
+        qx, qy, qz = bpx - w * bcx, bpy - w * bcy, bpz - w * bcz
+        return qx * qx + qy * qy + qz * qz
+    denom = 1.0 / (va + vb + vc)
+    v = vb * denom
+    w = vc * denom
+    qx = apx - abx * v - acx * w
+    qy = apy - aby * v - acy * w
+    qz = apz - abz * v - acz * w
+    return qx * qx + qy * qy + qz * qz
+
+
+@nb.njit(cache=True)
+def _clamp01(x: float) -> float:
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@nb.njit(cache=True)
+def _seg_seg_d2(p1: NDArray[np.float64], q1: NDArray[np.float64], p2: NDArray[np.float64],
+                q2: NDArray[np.float64]) -> float:
+    """Squared distance between segments p1q1 and p2q2 (Ericson 5.1.9)."""
+    d1 = q1 - p1
+    d2 = q2 - p2
+    r = p1 - p2
+    a = np.dot(d1, d1)
+    e = np.dot(d2, d2)
+    f = np.dot(d2, r)
+    eps = 1e-300
+    if a <= eps and e <= eps:
+        return float(np.dot(r, r))
+    if a <= eps:
+        s = 0.0
+        t = _clamp01(f / e)
+    else:
+        c = np.dot(d1, r)
+        if e <= eps:
+            t = 0.0
+            s = _clamp01(-c / a)
+        else:
+            b = np.dot(d1, d2)
+            den = a * e - b * b
+            s = _clamp01((b * f - c * e) / den) if den > 0.0 else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = _clamp01(-c / a)
+            elif t > 1.0:
+                t = 1.0
+                s = _clamp01((b - c) / a)
+    dx = p1 + d1 * s - (p2 + d2 * t)
+    return float(np.dot(dx, dx))
+
+
+@nb.njit(cache=True)
+def _seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
+                     t: NDArray[np.float64]) -> bool:
+    """True when the segment pierces the triangle's interior (grazing cases -> edges test)."""
+    n = np.cross(t[1] - t[0], t[2] - t[0])
+    da = np.dot(n, a - t[0])
+    db = np.dot(n, b - t[0])
+    if (da > 0.0 and db > 0.0) or (da < 0.0 and db < 0.0) or da == db:
+        return False
+    s = da / (da - db)
+    x = a + (b - a) * s
+    c0 = np.dot(n, np.cross(t[1] - t[0], x - t[0]))
+    c1 = np.dot(n, np.cross(t[2] - t[1], x - t[1]))
+    c2 = np.dot(n, np.cross(t[0] - t[2], x - t[2]))
+    return (c0 >= 0.0 and c1 >= 0.0 and c2 >= 0.0) or (c0 <= 0.0 and c1 <= 0.0 and c2 <= 0.0)
+
+
+@nb.njit(cache=True)
+def _capsule_hits(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.float64],
+                  r2: float) -> bool:
+    """Segment ab within sqrt(r2) of triangle t (exact distance test)."""
+    if _pt_tri_d2(a, t) <= r2 or _pt_tri_d2(b, t) <= r2:
+        return True
+    if _seg_seg_d2(a, b, t[0], t[1]) <= r2 or _seg_seg_d2(a, b, t[1], t[2]) <= r2:
+        return True
+    if _seg_seg_d2(a, b, t[2], t[0]) <= r2:
+        return True
+    return _seg_crosses_tri(a, b, t)
+
+
+@nb.njit(cache=True)
+def _sat_gap(u: NDArray[np.float64], m: NDArray[np.float64], d: NDArray[np.float64],
+             h: NDArray[np.float64], t: NDArray[np.float64], tol: float) -> bool:
+    """True when axis ``u`` separates the swept box from the triangle by more than tol."""
+    nrm = math.sqrt(np.dot(u, u))
+    if nrm < 1e-30:
+        return False
+    c = np.dot(u, m)
+    rad = h[0] * abs(u[0]) + h[1] * abs(u[1]) + h[2] * abs(u[2]) + 0.5 * abs(np.dot(u, d))
+    p0, p1, p2 = np.dot(u, t[0]), np.dot(u, t[1]), np.dot(u, t[2])
+    lo = min(p0, min(p1, p2))
+    hi = max(p0, max(p1, p2))
+    g = tol * nrm
+    return lo > c + rad + g or hi < c - rad - g
+
+
+@nb.njit(cache=True)
+def _swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[np.float64],
+                    t: NDArray[np.float64], tol: float) -> bool:
+    """Box of half-extents h swept from a to b meets triangle t (separating axis test).
+
+    The swept box is the zonotope ``box + segment``; its face normals are the coordinate axes
+    and ``e_i x d``, its edges the axes and ``d``. With the triangle normal and the cross
+    products of both edge sets these 19 axes decide overlap exactly.
+    """
+    m = 0.5 * (a + b)
+    d = b - a
+    e = np.eye(3)
+    f0, f1, f2 = t[1] - t[0], t[2] - t[1], t[0] - t[2]
+    for i in range(3):
+        if _sat_gap(e[i], m, d, h, t, tol):
+            return False
+    if _sat_gap(np.cross(f0, f1), m, d, h, t, tol):
+        return False
+    for i in range(3):
+        if _sat_gap(np.cross(e[i], d), m, d, h, t, tol):
+            return False
+        for f in (f0, f1, f2):
+            if _sat_gap(np.cross(e[i], f), m, d, h, t, tol):
+                return False
+    for f in (f0, f1, f2):
+        if _sat_gap(np.cross(d, f), m, d, h, t, tol):
+            return False
+    return True
+
+
+# --------------------------------------------------------------------------- bins
+
+
+@nb.njit(cache=True)
+def _bin_ranges(lo: NDArray[np.float64], hi: NDArray[np.float64], origin: NDArray[np.float64],
+                size: float, dims: NDArray[np.int64]) -> NDArray[np.int64]:
+    out = np.empty((lo.shape[0], 6), np.int64)
+    for i in range(lo.shape[0]):
+        for k in range(3):
+            a = int(math.floor((lo[i, k] - origin[k]) / size))
+            b = int(math.floor((hi[i, k] - origin[k]) / size))
+            out[i, k] = min(max(a, 0), dims[k] - 1)
+            out[i, 3 + k] = min(max(b, 0), dims[k] - 1)
+    return out
+
+
+@nb.njit(cache=True)
+def _fill_bins(ranges: NDArray[np.int64], dims: NDArray[np.int64]) -> tuple[
+        NDArray[np.int64], NDArray[np.int32]]:
+    nbins = dims[0] * dims[1] * dims[2]
+    count = np.zeros(nbins + 1, np.int64)
+    for i in range(ranges.shape[0]):
+        for x in range(ranges[i, 0], ranges[i, 3] + 1):
+            for y in range(ranges[i, 1], ranges[i, 4] + 1):
+                for z in range(ranges[i, 2], ranges[i, 5] + 1):
+                    count[1 + (x * dims[1] + y) * dims[2] + z] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    items = np.empty(start[-1], np.int32)
+    for i in range(ranges.shape[0]):
+        for x in range(ranges[i, 0], ranges[i, 3] + 1):
+            for y in range(ranges[i, 1], ranges[i, 4] + 1):
+                for z in range(ranges[i, 2], ranges[i, 5] + 1):
+                    j = (x * dims[1] + y) * dims[2] + z
+                    items[fill[j]] = i
+                    fill[j] += 1
+    return start, items
+
+
+class TriangleBins:
+    """Uniform bins listing, for each bin, every triangle within ``reach`` of it.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) float64
+        The triangles.
+    reach : float
+        Registration distance; a point's bin lists every triangle within ``reach`` of the point.
+    size : float
+        Bin edge length.
+    """
+
+    def __init__(self, tris: NDArray[np.float64], *, reach: float, size: float) -> None:
+        self.tris = np.ascontiguousarray(tris, np.float64)
+        self.tri_lo = self.tris.min(axis=1)
+        self.tri_hi = self.tris.max(axis=1)
+        self.reach = float(reach)
+        self.size = float(size)
+        self.origin = self.tri_lo.min(axis=0) - reach
+        top = self.tri_hi.max(axis=0) + reach
+        self.dims = np.maximum(np.ceil((top - self.origin) / size).astype(np.int64), 1)
+        ranges = _bin_ranges(self.tri_lo - reach, self.tri_hi + reach, self.origin, self.size,
+                             self.dims)
+        self.start, self.items = _fill_bins(ranges, self.dims)
+
+
+@nb.njit(cache=True, parallel=True)
+def _point_query(p: NDArray[np.float64], tris: NDArray[np.float64], tlo: NDArray[np.float64],
+                 thi: NDArray[np.float64], origin: NDArray[np.float64], size: float,
+                 dims: NDArray[np.int64], start: NDArray[np.int64], items: NDArray[np.int32],
+                 reach: float, box: bool, h: NDArray[np.float64], rho: float,
+                 tol: float) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    m = p.shape[0]
+    hit = np.zeros(m, np.bool_)
+    dist = np.full(m, reach)
+    touch2 = (rho + tol) ** 2
+    for i in nb.prange(m):
+        q = p[i]
+        jx = int(math.floor((q[0] - origin[0]) / size))
+        jy = int(math.floor((q[1] - origin[1]) / size))
+        jz = int(math.floor((q[2] - origin[2]) / size))
+        if jx < 0 or jy < 0 or jz < 0 or jx >= dims[0] or jy >= dims[1] or jz >= dims[2]:
+            continue
+        j = (jx * dims[1] + jy) * dims[2] + jz
+        best = reach * reach
+        for k in range(start[j], start[j + 1]):
+            t = items[k]
+            # cheap reject: distance to the triangle's bounding box
+            bd = 0.0
+            for c in range(3):
+                g = max(tlo[t, c] - q[c], q[c] - thi[t, c], 0.0)
+                bd += g * g
+            if bd >= best and bd > touch2:
+                continue
+            d2 = _pt_tri_d2(q, tris[t])
+            if d2 < best:
+                best = d2
+            if d2 <= touch2:
+                if not box or _swept_box_hits(q, q, h, tris[t], tol):
+                    hit[i] = True
+                    break
+        dist[i] = math.sqrt(best)
+    return hit, dist
+
+
+def point_query(bins: TriangleBins, p: NDArray[np.float64], *, box: bool,
+                h: NDArray[np.float64], rho: float,
+                tol: float) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """Tool touching and nearest-triangle distance at points.
+
+    Parameters
+    ----------
+    bins : TriangleBins
+        The mesh.
+    p : (M, 3) float64
+        Tool centres.
+    box : bool
+        Box tool (``h`` half-extents) rather than a sphere of radius ``rho``.
+    h : (3,) float64
+        Box half-extents (ignored for the sphere).
+    rho : float
+        Sphere radius, or the box's half-diagonal.
+    tol : float
+        Contact tolerance (conservative).
+
+    Returns
+    -------
+    hit : (M,) bool
+        The tool touches a triangle.
+    dist : (M,) float64
+        Distance to the nearest triangle, capped at ``bins.reach``; for hit points an upper
+        bound only.
+    """
+    return _point_query(np.ascontiguousarray(p, np.float64), bins.tris, bins.tri_lo,
+                        bins.tri_hi, bins.origin, bins.size, bins.dims, bins.start,
+                        bins.items, bins.reach, box, np.asarray(h, np.float64), rho, tol)
+
+
+@nb.njit(cache=True, parallel=True)
+def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[np.float64],
+                  tlo: NDArray[np.float64], thi: NDArray[np.float64],
+                  origin: NDArray[np.float64], size: float, dims: NDArray[np.int64],
+                  start: NDArray[np.int64], items: NDArray[np.int32], box: bool,
+                  h: NDArray[np.float64], rho: float, tol: float) -> NDArray[np.bool_]:
+    m = a.shape[0]
+    hit = np.zeros(m, np.bool_)
+    r2 = (rho + tol) ** 2
+    grow = h + tol if box else np.full(3, rho + tol)
+    for i in nb.prange(m):
+        pa = a[i]
+        pb = b[i]
+        jx = int(math.floor((0.5 * (pa[0] + pb[0]) - origin[0]) / size))
+        jy = int(math.floor((0.5 * (pa[1] + pb[1]) - origin[1]) / size))
+        jz = int(math.floor((0.5 * (pa[2] + pb[2]) - origin[2]) / size))
+        if jx < 0 or jy < 0 or jz < 0 or jx >= dims[0] or jy >= dims[1] or jz >= dims[2]:
+            continue
+        j = (jx * dims[1] + jy) * dims[2] + jz
+        for k in range(start[j], start[j + 1]):
+            t = items[k]
+            out = False
+            for c in range(3):
+                if (tlo[t, c] > max(pa[c], pb[c]) + grow[c]
+                        or thi[t, c] < min(pa[c], pb[c]) - grow[c]):
+                    out = True
+                    break
+            if out:
+                continue
+            if box:
+                found = _swept_box_hits(pa, pb, h, tris[t], tol)
+            else:
+                found = _capsule_hits(pa, pb, tris[t], r2)
+            if found:
+                hit[i] = True
+                break
+    return hit
+
+
+def segment_hits(bins: TriangleBins, a: NDArray[np.float64], b: NDArray[np.float64], *,
+                 box: bool, h: NDArray[np.float64], rho: float,
+                 tol: float) -> NDArray[np.bool_]:
+    """Swept tool a->b touches a triangle; exact for segments with ``|b-a|/2 + rho <= reach``.
+
+    Parameters
+    ----------
+    bins : TriangleBins
+        The mesh; only the bin of each segment's midpoint is searched.
+    a, b : (M, 3) float64
+        Segment ends.
+    box : bool
+        Box tool (half-extents ``h``) or sphere tool (radius ``rho``).
+    h : (3,) float64
+        Box half-extents.
+    rho : float
+        Sphere radius (or the box half-diagonal, unused for the box).
+    tol : float
+        Contact tolerance (conservative).
+
+    Returns
+    -------
+    (M,) bool
+        True where the swept tool touches a triangle.
+    """
+    return _segment_hits(np.ascontiguousarray(a, np.float64),
+                         np.ascontiguousarray(b, np.float64), bins.tris, bins.tri_lo,
+                         bins.tri_hi, bins.origin, bins.size, bins.dims, bins.start,
+                         bins.items, box, np.asarray(h, np.float64), rho, tol)
+
+
+# --------------------------------------------------------------------------- inside
+
+
+@nb.njit(cache=True, parallel=True)
+def _parity(p: NDArray[np.float64], tris: NDArray[np.float64], u: int, v: int, w: int,
+            origin: NDArray[np.float64], size: float, dims: NDArray[np.int64],
+            start: NDArray[np.int64], items: NDArray[np.int32],
+            eps: float) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    m = p.shape[0]
+    inside = np.zeros(m, np.bool_)
+    degenerate = np.zeros(m, np.bool_)
+    for i in nb.prange(m):
+        pu, pv, pw = p[i, u], p[i, v], p[i, w]
+        ju = int(math.floor((pu - origin[0]) / size))
+        jv = int(math.floor((pv - origin[1]) / size))
+        if ju < 0 or jv < 0 or ju >= dims[0] or jv >= dims[1]:
+            continue
+        j = ju * dims[1] + jv
+        crossings = 0
+        for k in range(start[j], start[j + 1]):
+            t = tris[items[k]]
+            au, av = t[0, u] - pu, t[0, v] - pv
+            bu, bv = t[1, u] - pu, t[1, v] - pv
+            cu, cv = t[2, u] - pu, t[2, v] - pv
+            area = (bu - au) * (cv - av) - (bv - av) * (cu - au)
+            if area == 0.0:
+                continue
+            w0 = bu * cv - bv * cu
+            w1 = cu * av - cv * au
+            w2 = au * bv - av * bu
+            # edge functions over edge length = distance of the ray to each edge line
+            l0 = math.hypot(cu - bu, cv - bv)
+            l1 = math.hypot(au - cu, av - cv)
+            l2 = math.hypot(bu - au, bv - av)
+            if area > 0.0:
+                ok = w0 >= 0.0 and w1 >= 0.0 and w2 >= 0.0
+            else:
+                ok = w0 <= 0.0 and w1 <= 0.0 and w2 <= 0.0
+            if not ok:
+                continue
+            if abs(w0) <= eps * l0 or abs(w1) <= eps * l1 or abs(w2) <= eps * l2:
+                degenerate[i] = True
+                break
+            z = (w0 * t[0, w] + w1 * t[1, w] + w2 * t[2, w]) / area
+            if abs(z - pw) <= eps:
+                degenerate[i] = True
+                break
+            if z > pw:
+                crossings += 1
+        inside[i] = crossings % 2 == 1
+    return inside, degenerate
+
+
+class _AxisBins:
+    """2D bins of triangles projected along one axis (for the ray test)."""
+
+    def __init__(self, tris: NDArray[np.float64], axis: int, size: float) -> None:
+        self.u, self.v = [k for k in range(3) if k != axis]
+        self.w = axis
+        lo = tris.min(axis=1)[:, [self.u, self.v]]
+        hi = tris.max(axis=1)[:, [self.u, self.v]]
+        self.origin = lo.min(axis=0)
+        self.size = size
+        top = hi.max(axis=0)
+        self.dims = np.maximum(np.ceil((top - self.origin) / size).astype(np.int64) + 1, 1)
+        z0 = np.zeros((len(tris), 1))
+        ranges = _bin_ranges(np.hstack([lo, z0]), np.hstack([hi, z0]),
+                             np.append(self.origin, 0.0), size,
+                             np.append(self.dims, 1))
+        start, items = _fill_bins(ranges, np.append(self.dims, 1))
+        self.start, self.items = start, items
+
+
+def inside_parity(tris: NDArray[np.float64], p: NDArray[np.float64], *,
+                  axis_bins: list[_AxisBins], eps: float) -> NDArray[np.bool_]:
+    """Even-odd inside test of points against a closed (mod 2) triangle surface.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) float64
+        Surface whose every edge is used an even number of times.
+    p : (M, 3) float64
+        Query points.
+    axis_bins : list of _AxisBins
+        Bins for rays along +Z, +X and +Y, tried in this order.
+    eps : float
+        A ray passing within ``eps`` of a triangle edge (or a point within ``eps`` of the
+        surface) is ambiguous and retried along the next axis; ambiguous on all three axes
+        counts as inside (conservative).
+
+    Returns
+    -------
+    (M,) bool
+        Odd number of crossings.
+    """
+    out = np.zeros(len(p), bool)
+    todo = np.arange(len(p))
+    for ab in axis_bins:
+        if todo.size == 0:
+            break
+        inside, deg = _parity(np.ascontiguousarray(p[todo]), tris, ab.u, ab.v, ab.w,
+                              ab.origin, ab.size, ab.dims, ab.start, ab.items, eps)
+        out[todo[~deg]] = inside[~deg]
+        todo = todo[deg]
+    out[todo] = True
+    return out
+
+
+def make_axis_bins(tris: NDArray[np.float64], size: float) -> list[_AxisBins]:
+    """Ray-test bins along Z, X and Y.
+
+    Parameters
+    ----------
+    tris : (T, 3, 3) float64
+        The surface.
+    size : float
+        Bin edge length.
+
+    Returns
+    -------
+    list of _AxisBins
+        Three bin sets, rays along +Z first.
+    """
+    return [_AxisBins(tris, ax, size) for ax in (2, 0, 1)]
