@@ -44,7 +44,7 @@ from service.errors import UserError
 from service.recording import FORMAT, METADATA_NAME, OUTCOME_NAME
 
 __all__ = ["McapContents", "RunSummary", "VerifyReport", "compare_results", "read_mcap",
-           "read_run", "rebuild", "verify_run", "write_plots"]
+           "read_run", "rebuild", "recorded_plot_document", "verify_run", "write_plots"]
 
 MAGIC = b"\x89MCAP0\r\n"
 _OPNAMES = {int(op): op.name.title().replace("_", "") for op in Opcode}
@@ -496,55 +496,46 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary) -> VerifyRepor
 # ----------------------------------------------------------------------------- plots
 
 
-def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
-    """Convergence plots from the recorded data (``service.plots`` when present)."""
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
-    try:
-        from service import plots  # type: ignore[attr-defined]
-    except ImportError:
-        plots = None
-    fn = getattr(plots, "plot_recording", None) if plots is not None else None
-    if fn is not None:
-        return list(fn(summary, d))
-    return _plot_ddiag(summary, d)
+def recorded_plot_document(summary: RunSummary) -> dict[str, Any]:
+    """A result-shaped document for the plots, built from the recorded channels.
 
-
-def _plot_ddiag(summary: RunSummary, d: Path) -> list[Path]:
-    """Best-so-far and colony best length per colony, one curve per leg (+ TSP)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    written = []
+    Each leg's ``history`` is the colony best of its ``/aco/convergence`` messages and
+    ``tsp_history`` the ``/aco/tsp`` lengths, so a failed or cancelled run still plots; the
+    figures of ``/plan/result`` (length, optimum, gap, order) are used when it is there.
+    """
+    res = dict(summary.result or {})
     by_leg: dict[tuple[int, ...], list[dict[str, Any]]] = {}
     for m in summary.convergence:
         by_leg.setdefault(tuple(m.get("leg") or ()), []).append(m)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for leg, msgs in by_leg.items():
-        xs = [m["colony"] for m in msgs]
-        line, = ax.plot(xs, [m.get("best_so_far") for m in msgs], label=f"leg {leg} best")
-        ax.plot(xs, [m.get("best_length") for m in msgs], ":", color=line.get_color(),
-                alpha=0.6)
-    ax.set_xlabel("colony")
-    ax.set_ylabel("path length")
-    ax.set_title("convergence (solid: best so far, dotted: colony best)")
-    if len(by_leg) <= 12:
-        ax.legend(fontsize="small")
-    p = d / "convergence.png"
-    fig.savefig(p, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    written.append(p)
+    final = {(r.get("from"), r.get("to")): r for r in res.get("legs") or []}
+    legs = []
+    keys = list(final) if final else list(by_leg)
+    for key in keys:
+        msgs = by_leg.get(tuple(key), [])  # type: ignore[arg-type]
+        leg = dict(final.get(key) or {"from": key[0], "to": key[1], "optimum": None,
+                                      "gap": 0.0})
+        if msgs:
+            leg["history"] = [m.get("best_length") for m in msgs]
+            leg.setdefault("length", msgs[-1].get("best_so_far"))
+        legs.append(leg)
+    res["legs"] = legs
     tsp = summary.contents.topic("/aco/tsp")
     if tsp:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        ax.plot([m["colony"] for m in tsp], [m.get("best_so_far") for m in tsp])
-        ax.set_xlabel("TSP colony")
-        ax.set_ylabel("tour length")
-        ax.set_title("waypoint order (auto mode)")
-        p = d / "tsp.png"
-        fig.savefig(p, dpi=110, bbox_inches="tight")
-        plt.close(fig)
-        written.append(p)
-    return written
+        res["tsp_history"] = [m.get("length") for m in tsp]
+    res.setdefault("mode", summary.request.get("mode"))
+    res.setdefault("preset", summary.request.get("preset"))
+    res.setdefault("order", (summary.tsp or {}).get("order") or [])
+    return res
+
+
+def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
+    """Ddiag (and tspDdiag in auto mode) from the recorded data, via :mod:`service.plots`."""
+    from service import plots
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    doc = recorded_plot_document(summary)
+    files = [plots.plot_ddiag(doc, d / "ddiag.png")]
+    if doc.get("tsp_history") is not None:
+        files.append(plots.plot_tsp(doc, d / "tspddiag.png"))
+    return files

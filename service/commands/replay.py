@@ -12,7 +12,7 @@ from service.replay import read_run, verify_run, write_plots
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="summarise (and verify) a plan recording (.mcap)")
-    p.add_argument("run", help="the recording, RUN.mcap")
+    p.add_argument("recording", metavar="RUN", help="the recording, RUN.mcap")
     p.add_argument("--verify", action="store_true",
                    help="re-run the plan from the file alone; exit 1 unless identical")
     p.add_argument("--plot", metavar="DIR", help="write convergence plots into DIR")
@@ -25,7 +25,7 @@ def _fmt(x: Any, spec: str = ".4g") -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    summary = read_run(args.run)
+    summary = read_run(args.recording)
     report = verify_run(summary) if args.verify else None
     plots = [str(p) for p in write_plots(summary, args.plot)] if args.plot else []
     if args.json:
