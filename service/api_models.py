@@ -1,0 +1,308 @@
+"""Pydantic models of the REST API (kept apart from the core's dataclasses).
+
+Request models forbid unknown fields and reject non-finite or absurd numbers, so a bad
+request is a 422 before anything runs; the core (``geometry.scene.parse_scene``,
+``service.planning.validate_request``) then checks what only it can know.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+
+#: The largest magnitude accepted for a coordinate, size or parameter (an "absurd" bound).
+MAX_ABS = 1e9
+MAX_WAYPOINTS = 1000
+MAX_OBSTACLES = 1000
+
+Finite = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_ABS, le=MAX_ABS)]
+NonNeg = Annotated[float, Field(allow_inf_nan=False, ge=0, le=MAX_ABS)]
+Positive = Annotated[float, Field(allow_inf_nan=False, gt=0, le=MAX_ABS)]
+Vec3 = tuple[Finite, Finite, Finite]
+NonNegVec3 = tuple[NonNeg, NonNeg, NonNeg]
+PositiveVec3 = tuple[Positive, Positive, Positive]
+Id = Annotated[str, Field(min_length=1, max_length=128)]
+
+
+class _In(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ---------------------------------------------------------------------------- problems
+
+
+class FieldError(BaseModel):
+    field: str = Field(description="dotted path of the offending field, e.g. waypoints[1]")
+    message: str
+
+
+class Problem(BaseModel):
+    """RFC 9457 problem details (``application/problem+json``)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    type: str = Field(description="URI reference naming the kind of problem")
+    title: str
+    status: int = Field(ge=100, le=599)
+    detail: str
+    field: str | None = Field(None, description="the offending field, when one is at fault")
+    errors: list[FieldError] | None = None
+
+
+# ---------------------------------------------------------------------------- meshes
+
+
+class MeshOut(BaseModel):
+    id: str = Field(description="the sha256 of the file (same bytes, same id)")
+    sha256: str
+    filename: str
+    format: Literal["stl", "obj", "ply"]
+    size: int = Field(description="file size in bytes")
+    triangles: int
+    bounds: list[list[float]] = Field(description="[[xmin, ymin, zmin], [xmax, ymax, zmax]]")
+    watertight: bool
+    created_at: float = Field(description="Unix time of the first upload")
+
+
+class MeshList(BaseModel):
+    items: list[MeshOut]
+    total: int
+
+
+# ---------------------------------------------------------------------------- scenes
+
+
+class WorkspaceIn(_In):
+    min: Vec3
+    max: Vec3
+
+
+class ToolIn(_In):
+    sphere: NonNeg | None = Field(None, description="radius of a sphere tool")
+    box: NonNegVec3 | None = Field(None, description="half-extents of a box tool")
+
+
+class MeshObstacleIn(_In):
+    mesh_id: Id = Field(description="id of an uploaded mesh (POST /meshes)")
+    scale: Positive | PositiveVec3 = 1.0
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rotation_deg: Vec3 = (0.0, 0.0, 0.0)
+
+
+class BoxBody(_In):
+    min: Vec3
+    max: Vec3
+
+
+class BoxObstacleIn(_In):
+    box: BoxBody
+
+
+class SphereBody(_In):
+    center: Vec3
+    radius: NonNeg
+
+
+class SphereObstacleIn(_In):
+    sphere: SphereBody
+
+
+class CylinderBody(_In):
+    center: Vec3
+    radius: NonNeg
+    height: NonNeg
+    axis: Literal["x", "y", "z"] = "z"
+
+
+class CylinderObstacleIn(_In):
+    cylinder: CylinderBody
+
+
+PointNumber = Annotated[int, Field(ge=1, le=2**53)]
+
+
+class PointRange(_In):
+    from_: PointNumber = Field(alias="from")
+    to: PointNumber
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+
+class PointsObstacleIn(_In):
+    points: Annotated[list[PointNumber], Field(min_length=1, max_length=100_000)] | PointRange
+
+
+_OBSTACLE_KINDS = ("mesh_id", "box", "sphere", "cylinder", "points")
+
+
+def _obstacle_kind(v: Any) -> str | None:
+    if isinstance(v, dict):
+        keys = [k for k in _OBSTACLE_KINDS if k in v]
+        return keys[0] if len(keys) == 1 else None
+    if isinstance(v, BaseModel):
+        for k, cls in zip(_OBSTACLE_KINDS, (MeshObstacleIn, BoxObstacleIn, SphereObstacleIn,
+                                            CylinderObstacleIn, PointsObstacleIn), strict=True):
+            if isinstance(v, cls):
+                return k
+    return None
+
+
+ObstacleIn = Annotated[
+    Annotated[MeshObstacleIn, Tag("mesh_id")] | Annotated[BoxObstacleIn, Tag("box")]
+    | Annotated[SphereObstacleIn, Tag("sphere")] | Annotated[CylinderObstacleIn, Tag("cylinder")]
+    | Annotated[PointsObstacleIn, Tag("points")],
+    Discriminator(_obstacle_kind, custom_error_type="obstacle_kind",
+                  custom_error_message="an obstacle needs exactly one of mesh_id, box, sphere, "
+                                       "cylinder, points"),
+]
+#: loc entries pydantic adds for the union's tags (dropped from field paths)
+UNION_TAGS = frozenset(_OBSTACLE_KINDS)
+
+
+class SceneIn(_In):
+    """A scene document whose meshes are named by id (never by a server path)."""
+
+    workspace: WorkspaceIn
+    cells: tuple[Annotated[int, Field(ge=1, le=100_000)], Annotated[int, Field(ge=1, le=100_000)],
+                 Annotated[int, Field(ge=1, le=100_000)]] | None = None
+    pitch: Positive | None = None
+    tool: ToolIn | None = None
+    connectivity: Literal["26", "18", "6", "paper"] = "26"
+    obstacles: Annotated[list[ObstacleIn], Field(max_length=MAX_OBSTACLES)] = []
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_server_paths(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("obstacles"), list):
+            for i, ob in enumerate(data["obstacles"]):
+                if isinstance(ob, dict) and "mesh" in ob:
+                    raise ValueError(
+                        f"obstacles[{i}].mesh: server paths are not accepted; upload the "
+                        "mesh with POST /meshes and name it by mesh_id")
+        return data
+
+    def to_doc(self) -> dict[str, Any]:
+        return self.model_dump(mode="json", by_alias=True, exclude_none=True)
+
+
+class GridCounts(BaseModel):
+    cells: int
+    free: int
+    blocked: int
+    edges: int
+
+
+class SceneOut(BaseModel):
+    id: str
+    content_hash: str = Field(description="Scene.content_hash: the grid's cache key")
+    cells_xyz: list[int] = Field(description="[nx, ny, nz]")
+    connectivity: str
+    pitch: list[float]
+    workspace: dict[str, list[float]]
+    grid: GridCounts
+    mesh_ids: list[str]
+    document: dict[str, Any] = Field(description="the scene document as submitted")
+    created_at: float
+
+
+class SceneList(BaseModel):
+    items: list[SceneOut]
+    total: int
+
+
+# ---------------------------------------------------------------------------- plans
+
+
+class ParamsIn(_In):
+    """Overrides of the preset's solver parameters (the paper's names)."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+    colonies: Annotated[int, Field(ge=1, le=100_000)] | None = None
+    ants: Annotated[int, Field(ge=1, le=100_000)] | None = None
+    alpha: NonNeg | None = None
+    beta: NonNeg | None = None
+    xi: Annotated[float, Field(gt=0, lt=1)] | None = None
+    rho: Annotated[float, Field(gt=0, lt=1)] | None = None
+    lambda_: NonNeg | None = Field(None, alias="lambda")
+    K: NonNeg | None = None
+    w1: Finite | None = None
+    w2: Finite | None = None
+    w3: Finite | None = None
+    tau0: Positive | None = None
+
+    def to_dict(self) -> dict[str, float]:
+        return self.model_dump(by_alias=True, exclude_none=True)
+
+
+class PlanIn(_In):
+    scene_id: Id
+    waypoints: Annotated[list[Vec3], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None = \
+        Field(None, description="world coordinates [[x, y, z], ...]")
+    points: Annotated[list[PointNumber], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None \
+        = Field(None, description="1-based movement point numbers (instead of waypoints)")
+    mode: Literal["manual", "auto"] = "manual"
+    end: Literal["free", "fixed"] = "free"
+    closed: bool = False
+    preset: Literal["paper", "default", "exact"] = "default"
+    smooth: bool | None = None
+    seed: Annotated[int, Field(ge=0, lt=2**63)] | None = Field(
+        None, description="random seed; a fresh one is drawn (and reported) when omitted")
+    params: ParamsIn = Field(default_factory=lambda: ParamsIn())
+
+    @model_validator(mode="after")
+    def _one_target_kind(self) -> PlanIn:
+        if (self.waypoints is None) == (self.points is None):
+            raise ValueError("give exactly one of waypoints or points")
+        return self
+
+
+PlanStatus = Literal["queued", "running", "done", "failed", "cancelled"]
+
+
+class LegProgress(BaseModel):
+    leg_index: int
+    leg: list[int] = Field(description="[from, to], 0-based input indices")
+    done: int = Field(description="colonies done")
+    total: int = Field(description="colonies of the leg")
+
+
+class Progress(BaseModel):
+    done: int = Field(description="colonies done over all legs")
+    total: int | None = Field(description="colonies in all (null while unknown)")
+    fraction: float | None
+    legs: list[LegProgress]
+    tsp: LegProgress | None = None
+
+
+class PlanOut(BaseModel):
+    id: str
+    scene_id: str
+    status: PlanStatus
+    progress: Progress
+    error: Problem | None = Field(None, description="set when failed")
+    result: dict[str, Any] | None = Field(
+        None, description="set when done: the object `antpath plan --json` prints")
+    request: dict[str, Any] = Field(description="the request, with its seed")
+    created_at: float
+    started_at: float | None
+    finished_at: float | None
+
+
+class PlanList(BaseModel):
+    items: list[PlanOut]
+    total: int
+
+
+# ---------------------------------------------------------------------------- misc
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    workers: int
+
+
+class Version(BaseModel):
+    version: str
+    api: str

@@ -1,0 +1,421 @@
+"""Work off the event loop: grid builds and plans in a process pool, progress, cancel.
+
+The pool's workers open the same data directory (:class:`service.store.Store`): a plan's
+worker marks it running, writes its progress (throttled) and reads the cancel flag through
+SQLite, records the run to ``runs/<id>.mcap`` (temporary name, fsync, rename) and writes the
+final state itself. Worker functions never raise: they return plain dicts, so nothing that
+fails to unpickle can break the pool.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures as cf
+import contextlib
+import functools
+import logging
+import multiprocessing
+import os
+import threading
+import time
+import uuid
+from collections import OrderedDict
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from aco import TspEvent
+from aco.errors import Cancelled
+from geometry.grid import Grid, build_grid, load_npz, save_npz
+from geometry.scene import MeshObstacle, MeshSource, Scene, parse_scene
+from service.api_models import PlanIn, SceneIn
+from service.errors import UserError
+from service.planning import PlanRequest, execute_plan, validate_request
+from service.problems import from_exception, problem
+from service.store import TMP_PREFIX, PlanRow, SceneRow, Store, write_atomic
+
+log = logging.getLogger("antpath.jobs")
+
+PROGRESS_INTERVAL = 0.1  # seconds between progress writes / cancel checks in a worker
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def mesh_loader(store: Store) -> Any:
+    """``load_mesh`` for ``parse_scene``: meshes by id from the store, never by path."""
+
+    def load(ob: Mapping[str, Any], field: str) -> MeshSource:
+        if "mesh" in ob:
+            raise UserError("server paths are not accepted; upload the mesh with POST /meshes "
+                            "and name it by mesh_id", field=f"{field}.mesh")
+        mid = ob.get("mesh_id")
+        row = store.find_mesh(mid) if isinstance(mid, str) else None
+        if row is None:
+            raise UserError(f"no mesh {mid!r}; upload it with POST /meshes first",
+                            field=f"{field}.mesh_id")
+        data = store.mesh_path(row.id, row.format).read_bytes()
+        return MeshSource(name=row.filename, data=data, file_type=row.format)
+
+    return load
+
+
+def grid_counts(grid: Grid) -> dict[str, int]:
+    free = int(grid.obs.sum())
+    return {"cells": grid.n_points, "free": free, "blocked": grid.n_points - free,
+            "edges": grid.edge_count() // 2}
+
+
+def scene_id_of(content_hash: str) -> str:
+    """Scenes are identified by their content: the same scene, the same id and grid."""
+    return content_hash[:32]
+
+
+class _LRU:
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.data: OrderedDict[str, Any] = OrderedDict()
+        self.lock = threading.Lock()
+
+    def get(self, key: str) -> Any:
+        with self.lock:
+            if key in self.data:
+                self.data.move_to_end(key)
+                return self.data[key]
+        return None
+
+    def put(self, key: str, value: Any) -> None:
+        with self.lock:
+            self.data[key] = value
+            self.data.move_to_end(key)
+            while len(self.data) > self.size:
+                self.data.popitem(last=False)
+
+
+# ----------------------------------------------------------------------------- workers
+
+_STORES: dict[str, Store] = {}
+_SCENES = _LRU(4)
+
+
+def _store(data_dir: str) -> Store:
+    if data_dir not in _STORES:
+        _STORES[data_dir] = Store(Path(data_dir))
+    return _STORES[data_dir]
+
+
+def warm_up(data_dir: str) -> int:
+    """Import everything and open the store (run once per worker at start-up)."""
+    _store(data_dir)
+    return os.getpid()
+
+
+def build_job(data_dir: str, doc: dict[str, Any], max_cells: int) -> dict[str, Any]:
+    """Parse the scene, build its grid and store it under its content hash."""
+    try:
+        store = _store(data_dir)
+        scene = parse_scene(doc, load_mesh=mesh_loader(store), max_cells=max_cells)
+        path = store.grid_path(scene.content_hash)
+        grid = build_grid(scene)
+        if not path.exists():
+            write_atomic(path, lambda f: save_npz(grid, f))
+        return {"ok": True, "grid": grid_counts(grid), "stats": _jsonable(grid.stats)}
+    except BaseException as exc:  # noqa: BLE001 - reported to the caller as a problem
+        if not isinstance(exc, Exception):
+            raise
+        if from_exception(exc)["status"] >= 500:
+            log.exception("grid build failed")
+        return {"ok": False, "problem": from_exception(exc)}
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, int | float | str | bool) or obj is None:
+        return obj
+    return float(obj)
+
+
+class ProgressObserver:
+    """The worker's aco observer: progress into the store, cancel out of it."""
+
+    def __init__(self, store: Store, plan_id: str, expected_total: int | None) -> None:
+        self.store, self.plan_id = store, plan_id
+        self.legs: dict[int, dict[str, Any]] = {}
+        self.tsp: dict[str, Any] | None = None
+        self.expected_total = expected_total
+        self._last = 0.0
+
+    def doc(self, *, final: bool = False) -> dict[str, Any]:
+        legs = [self.legs[k] for k in sorted(self.legs)]
+        done = sum(leg["done"] for leg in legs) + (self.tsp["done"] if self.tsp else 0)
+        total = self.expected_total
+        if final:
+            total = done
+        elif total is not None:
+            total = max(total, done)
+        return {"done": done, "total": total,
+                "fraction": (1.0 if final else (done / total if total else None)),
+                "legs": legs, "tsp": self.tsp}
+
+    def __call__(self, event: Any) -> None:
+        if isinstance(event, TspEvent):
+            self.tsp_colony(event)
+        else:
+            self.colony(event)
+
+    def colony(self, event: Any) -> None:
+        self.legs[int(event.leg_index)] = {
+            "leg_index": int(event.leg_index), "leg": [int(event.leg[0]), int(event.leg[1])],
+            "done": min(int(event.colony) + 1, int(event.colonies)),
+            "total": int(event.colonies)}
+        self._tick()
+
+    def tsp_colony(self, event: Any) -> None:
+        self.tsp = {"leg_index": -1, "leg": [], "done": min(int(event.colony) + 1,
+                                                            int(event.colonies)),
+                    "total": int(event.colonies)}
+        self._tick()
+
+    def _tick(self) -> None:
+        now = time.monotonic()
+        if now - self._last < PROGRESS_INTERVAL:
+            return
+        self._last = now
+        if self.store.set_progress(self.plan_id, self.doc()):
+            raise Cancelled("cancelled by the user")
+
+
+def expected_colonies(request: PlanRequest, colonies: int) -> int | None:
+    """Colonies a plan runs in all, when known up front (manual mode)."""
+    k = len(request.waypoints or request.points or ())
+    if request.mode != "manual":
+        return None
+    return max(k - 1, 0) * colonies
+
+
+def _scene_and_grid(store: Store, scene_id: str) -> tuple[Scene, Grid, Any]:
+    cached = _SCENES.get(scene_id)
+    if cached is not None:
+        return cached  # type: ignore[no-any-return]
+    from geometry.world import World
+
+    row = store.get_scene(scene_id)
+    scene = parse_scene(row.doc, load_mesh=mesh_loader(store), max_cells=2**62)
+    with open(store.grid_path(row.content_hash), "rb") as f:
+        grid = load_npz(f)
+    value = (scene, grid, World(scene))
+    _SCENES.put(scene_id, value)
+    return value
+
+
+def plan_job(data_dir: str, plan_id: str) -> str:
+    """Run one queued plan to its final state; returns that state."""
+    store = _store(data_dir)
+    try:
+        if not store.start_plan(plan_id):
+            return "cancelled"
+        row = store.get_plan(plan_id)
+        request = PlanRequest.from_doc(row.request)
+        scene, grid, world = _scene_and_grid(store, row.scene_id)
+        params = validate_request(grid, request)
+        observer = ProgressObserver(store, plan_id, expected_colonies(request, params.colonies))
+    except Exception as exc:
+        store.finish_plan(plan_id, "failed", error=from_exception(exc))
+        return "failed"
+    final = store.run_path(plan_id)
+    tmp = final.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{final.name}")
+    status, result, error = "failed", None, None
+    try:
+        with open(tmp, "wb") as f:
+            try:
+                result = execute_plan(scene, grid, request, mcap=f, observer=observer,
+                                      world=world)
+                status = "done"
+            except Cancelled:
+                status = "cancelled"
+            except Exception as exc:
+                error = from_exception(exc)
+                if error["status"] >= 500:
+                    log.exception("plan %s failed", plan_id)
+                    error = problem(500, f"the plan failed: {exc}", slug="plan-failed",
+                                    title="Plan failed")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, final)
+    except Exception as exc:  # the recording could not be written
+        log.exception("recording of plan %s failed", plan_id)
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        if status == "done":
+            status, result = "failed", None
+            error = problem(500, f"the recording could not be written: {exc}",
+                            slug="plan-failed", title="Plan failed")
+    progress = observer.doc(final=status == "done")
+    store.finish_plan(plan_id, status, result=result, error=error, progress=progress)
+    return status
+
+
+# ----------------------------------------------------------------------------- the manager
+
+
+class Jobs:
+    """The API's side of the pool: submit, wait, cancel; scene builds with a grid cache."""
+
+    def __init__(self, store: Store, *, workers: int, max_cells: int) -> None:
+        self.store = store
+        self.workers = max(1, int(workers))
+        self.max_cells = max_cells
+        self._pool: cf.ProcessPoolExecutor | None = None
+        self._pool_lock = threading.Lock()
+        self._futures: dict[str, cf.Future[Any]] = {}
+        self._builds: dict[str, cf.Future[Any]] = {}
+        self._grids = _LRU(8)
+
+    # -------------------------------------------------------------- pool
+
+    def pool(self) -> cf.ProcessPoolExecutor:
+        with self._pool_lock:
+            if self._pool is None:
+                ctx = multiprocessing.get_context("spawn")
+                self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            return self._pool
+
+    def _submit(self, fn: Any, *args: Any) -> cf.Future[Any]:
+        try:
+            return self.pool().submit(fn, *args)
+        except cf.BrokenExecutor:
+            with self._pool_lock:
+                self._pool = None
+            return self.pool().submit(fn, *args)
+
+    def warm_up(self) -> list[int]:
+        """Start every worker (imports done once, before the first request)."""
+        futs = [self._submit(warm_up, str(self.store.root)) for _ in range(self.workers)]
+        return [f.result() for f in futs]
+
+    def shutdown(self) -> None:
+        with self._pool_lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            for fut in list(self._futures.values()):
+                fut.cancel()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    @property
+    def alive(self) -> int:
+        return self.workers
+
+    # -------------------------------------------------------------- scenes
+
+    def grid(self, content_hash: str) -> Grid:
+        grid = self._grids.get(content_hash)
+        if grid is None:
+            with open(self.store.grid_path(content_hash), "rb") as f:
+                grid = load_npz(f)
+            self._grids.put(content_hash, grid)
+        return grid  # type: ignore[no-any-return]
+
+    async def create_scene(self, body: SceneIn) -> tuple[SceneRow, bool]:
+        """Validate a scene, build (or reuse) its grid, store it; (row, created)."""
+        doc = body.to_doc()
+        scene = await asyncio.to_thread(parse_scene, doc, load_mesh=mesh_loader(self.store),
+                                        max_cells=self.max_cells)
+        sid = scene_id_of(scene.content_hash)
+        old = self.store.find_scene(sid)
+        if old is not None and self.store.grid_path(scene.content_hash).exists():
+            return old, False
+        path = self.store.grid_path(scene.content_hash)
+        if path.exists():
+            counts = grid_counts(await asyncio.to_thread(self.grid, scene.content_hash))
+        else:
+            fut = self._builds.get(scene.content_hash)
+            if fut is None:
+                fut = self._submit(build_job, str(self.store.root), doc, self.max_cells)
+                self._builds[scene.content_hash] = fut
+                fut.add_done_callback(self._build_done(scene.content_hash))
+            out = await asyncio.wrap_future(fut)
+            if not out["ok"]:
+                raise _ProblemError(out["problem"])
+            counts = out["grid"]
+        mesh_ids = tuple(ob.mesh_id for ob in scene.obstacles
+                         if isinstance(ob, MeshObstacle) and ob.mesh_id)
+        grid_doc = {**counts, "cells_xyz": list(scene.cells),
+                    "connectivity": scene.connectivity,
+                    "pitch": [float(p) for p in scene.pitch],
+                    "workspace": {"min": scene.workspace_min.tolist(),
+                                  "max": scene.workspace_max.tolist()}}
+        row = self.store.add_scene(sid, scene.content_hash, doc, grid_doc, mesh_ids)
+        return row, old is None
+
+    # -------------------------------------------------------------- plans
+
+    async def submit_plan(self, body: PlanIn) -> PlanRow:
+        scene_row = self.store.find_scene(body.scene_id)
+        if scene_row is None:
+            raise UserError(f"no scene {body.scene_id!r}", field="scene_id")
+        request = PlanRequest(
+            waypoints=None if body.waypoints is None else tuple(
+                (float(x), float(y), float(z)) for x, y, z in body.waypoints),
+            points=None if body.points is None else tuple(body.points),
+            mode=body.mode, end=body.end, closed=body.closed, preset=body.preset,
+            smooth=body.smooth, seed=body.seed, params=body.params.to_dict()).with_seed()
+        grid = await asyncio.to_thread(self.grid, scene_row.content_hash)
+        await asyncio.to_thread(validate_request, grid, request)
+        plan_id = uuid.uuid4().hex
+        row = self.store.add_plan(plan_id, scene_row.id, request.to_doc())
+        fut = self._submit(plan_job, str(self.store.root), plan_id)
+        self._futures[plan_id] = fut
+        fut.add_done_callback(functools.partial(self._plan_finished, plan_id))
+        return row
+
+    def _build_done(self, content_hash: str) -> Any:
+        def done(_fut: cf.Future[Any]) -> None:
+            self._builds.pop(content_hash, None)
+
+        return done
+
+    def _plan_finished(self, plan_id: str, fut: cf.Future[Any]) -> None:
+        self._futures.pop(plan_id, None)
+        if fut.cancelled():
+            self.store.finish_plan(plan_id, "cancelled")
+            return
+        exc = fut.exception()
+        if exc is not None:
+            log.error("worker for plan %s died: %r", plan_id, exc)
+            if isinstance(exc, cf.BrokenExecutor):
+                with self._pool_lock:
+                    self._pool = None
+            with contextlib.suppress(Exception):
+                self.store.finish_plan(plan_id, "failed", error=problem(
+                    500, f"the worker running the plan died ({type(exc).__name__})",
+                    slug="worker-died", title="Worker died"))
+
+    async def wait(self, plan_id: str, timeout: float) -> PlanRow:
+        fut = self._futures.get(plan_id)
+        if fut is not None and timeout > 0:
+            with contextlib.suppress(TimeoutError, cf.CancelledError, Exception):
+                await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(fut)), timeout)
+        # the done-callback may run just after the waiter wakes: read the final state
+        return self.store.get_plan(plan_id)
+
+    def cancel(self, plan_id: str) -> PlanRow:
+        self.store.request_cancel(plan_id)
+        fut = self._futures.get(plan_id)
+        if fut is not None and fut.cancel():
+            self.store.finish_plan(plan_id, "cancelled")
+        return self.store.get_plan(plan_id)
+
+
+class _ProblemError(UserError):
+    """A worker's problem document, raised again in the API process."""
+
+    def __init__(self, doc: dict[str, Any]) -> None:
+        super().__init__(str(doc.get("detail", "error")), field=doc.get("field"),
+                         status=int(doc.get("status", 422)))
+        self.doc = doc
+
+
+ProblemError = _ProblemError

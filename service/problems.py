@@ -1,0 +1,192 @@
+"""Domain errors -> RFC 9457 problem details: the ONE place errors become HTTP.
+
+Every 4xx/5xx the API sends is ``application/problem+json`` with ``type``, ``title``,
+``status`` (equal to the HTTP status) and ``detail``; validation errors add ``field`` and an
+``errors`` list of ``{field, message}``. Problem types are relative URIs ``/problems/<slug>``
+(documented in docs/api.md).
+"""
+
+from __future__ import annotations
+
+import logging
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.responses import JSONResponse, Response
+
+from aco.errors import ACOError, Cancelled, NoPathError, WaypointError
+from geometry.errors import GeometryError, GridLimitError, MeshError
+from service.api_models import UNION_TAGS
+from service.errors import Conflict, NotFound, UserError
+
+log = logging.getLogger("antpath.api")
+
+PROBLEM_JSON = "application/problem+json"
+
+_SLUG_BY_STATUS = {400: "bad-request", 404: "not-found", 405: "method-not-allowed",
+                   406: "not-acceptable", 409: "conflict", 413: "content-too-large",
+                   415: "unsupported-media-type", 422: "validation-error",
+                   500: "internal-error"}
+
+
+class PayloadTooLarge(StarletteHTTPException):
+    """The request body exceeds the upload limit (raised while it streams in)."""
+
+    def __init__(self, limit: int) -> None:
+        super().__init__(413, f"the request body exceeds the limit of {limit} bytes")
+        self.limit = limit
+
+
+def _title(status: int) -> str:
+    try:
+        return HTTPStatus(status).phrase
+    except ValueError:
+        return "Error"
+
+
+def problem(status: int, detail: str, *, slug: str | None = None, title: str | None = None,
+            field: str | None = None, errors: list[dict[str, str]] | None = None,
+            **extra: Any) -> dict[str, Any]:
+    """A problem document (a plain dict, also stored as a failed plan's ``error``)."""
+    doc: dict[str, Any] = {"type": f"/problems/{slug or _SLUG_BY_STATUS.get(status, 'error')}",
+                           "title": title or _title(status), "status": status,
+                           "detail": detail}
+    if field is not None:
+        doc["field"] = field
+        doc["errors"] = errors if errors is not None else [{"field": field, "message": detail}]
+    elif errors:
+        doc["errors"] = errors
+    doc.update({k: v for k, v in extra.items() if v is not None})
+    return doc
+
+
+def from_exception(exc: BaseException) -> dict[str, Any]:
+    """The problem document of a domain error (user errors, geometry, aco, limits)."""
+    doc = getattr(exc, "doc", None)
+    if isinstance(exc, UserError) and isinstance(doc, dict):
+        return dict(doc)  # a problem made elsewhere (a worker), passed on as it is
+    if isinstance(exc, UserError):
+        slug = ("not-found" if isinstance(exc, NotFound) else "conflict"
+                if isinstance(exc, Conflict) else None)
+        return problem(exc.status, exc.message, slug=slug, field=exc.field)
+    if isinstance(exc, WaypointError):
+        return problem(422, exc.message, slug="invalid-waypoint", title="Invalid waypoint",
+                       field=exc.field, index=exc.index, nearest_free=exc.nearest_free)
+    if isinstance(exc, NoPathError):
+        return problem(422, exc.message, slug="no-path", title="No path",
+                       field=exc.field, leg=list(exc.leg))
+    if isinstance(exc, Cancelled):
+        return problem(409, exc.message or "cancelled", slug="cancelled", title="Cancelled")
+    if isinstance(exc, GridLimitError):
+        return problem(422, exc.message, slug="grid-limit", title="Grid too large",
+                       field=exc.field)
+    if isinstance(exc, MeshError):
+        return problem(422, exc.message, slug="invalid-mesh", title="Invalid mesh",
+                       field=exc.field or "file")
+    if isinstance(exc, GeometryError):
+        return problem(422, exc.message, slug="invalid-scene", title="Invalid scene",
+                       field=exc.field)
+    if isinstance(exc, ACOError):
+        return problem(422, exc.message, slug="invalid-plan", title="Invalid plan request",
+                       field=exc.field)
+    return problem(500, "internal server error", slug="internal-error")
+
+
+def field_path(loc: tuple[Any, ...] | list[Any]) -> str:
+    """``("body", "obstacles", 0, "box", "box", "min", 1)`` -> ``obstacles[0].box.min[1]``."""
+    parts = list(loc)
+    if parts and parts[0] in ("body",):
+        parts = parts[1:]
+    out = ""
+    prev: Any = None
+    for p in parts:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        elif isinstance(prev, int) and p in UNION_TAGS and p != "mesh_id":
+            pass  # the discriminated union's tag, repeated by its own field
+        elif p in ("function-after[_one_target_kind()]", "function-before[_no_server_paths()]",
+                   "tagged-union[...]"):
+            pass
+        else:
+            out += ("." if out else "") + str(p)
+        prev = p
+    return out
+
+
+def _validation_errors(exc: RequestValidationError) -> list[dict[str, str]]:
+    errors = []
+    for e in exc.errors():
+        loc = tuple(e.get("loc", ()))
+        path = field_path(loc)
+        msg = str(e.get("msg", "invalid"))
+        if msg.startswith("Value error, "):
+            msg = msg[len("Value error, "):]
+            # a model validator names its own field in the message: "field: message"
+            head, sep, tail = msg.partition(": ")
+            if sep and " " not in head:
+                path = ".".join(x for x in (path, head) if x) if not path else f"{path}.{head}"
+                msg = tail
+        if e.get("type") == "missing" and path:
+            msg = "field required"
+        errors.append({"field": path or "body", "message": msg})
+    return errors
+
+
+def problem_response(doc: dict[str, Any], headers: dict[str, str] | None = None) -> Response:
+    return JSONResponse(doc, status_code=int(doc["status"]), media_type=PROBLEM_JSON,
+                        headers=headers)
+
+
+async def _validation_handler(request: Request, exc: Exception) -> Response:
+    assert isinstance(exc, RequestValidationError)
+    errors = _validation_errors(exc)
+    first = errors[0] if errors else {"field": "body", "message": "invalid request"}
+    detail = "; ".join(f"{e['field']}: {e['message']}" for e in errors[:5])
+    return problem_response(problem(422, detail, field=first["field"], errors=errors))
+
+
+async def _http_handler(request: Request, exc: Exception) -> Response:
+    assert isinstance(exc, StarletteHTTPException)
+    status = exc.status_code if 400 <= exc.status_code <= 599 else 500
+    detail = exc.detail if isinstance(exc.detail, str) else _title(status)
+    if status == 404 and detail == "Not Found":
+        detail = f"no route for {request.method} {request.url.path}"
+    headers = dict(exc.headers or {})
+    if status == 413:
+        headers["Connection"] = "close"
+    return problem_response(problem(status, detail), headers=headers or None)
+
+
+async def _domain_handler(request: Request, exc: Exception) -> Response:
+    doc = from_exception(exc)
+    if doc["status"] >= 500:
+        log.exception("unexpected error", exc_info=exc)
+    return problem_response(doc)
+
+
+async def _last_resort(request: Request, exc: Exception) -> Response:
+    log.error("internal error on %s %s", request.method, request.url.path, exc_info=exc)
+    return problem_response(problem(500, "internal server error"))
+
+
+def install(app: FastAPI) -> None:
+    """Register every handler on ``app``."""
+    app.add_exception_handler(RequestValidationError, _validation_handler)
+    app.add_exception_handler(StarletteHTTPException, _http_handler)
+    for cls in (UserError, GeometryError, ACOError):
+        app.add_exception_handler(cls, _domain_handler)
+    app.add_exception_handler(Exception, _last_resort)
+
+
+def openapi_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
+    """The ``responses=`` of a route: the listed problem statuses, all problem JSON."""
+    from service.api_models import Problem
+
+    out: dict[int | str, dict[str, Any]] = {}
+    for s in sorted(set(statuses) | {422, 500}):
+        out[s] = {"model": Problem, "description": _title(s),
+                  "content": {PROBLEM_JSON: {}}}
+    return out
