@@ -249,7 +249,7 @@ class PlanIn(_In):
     smooth: bool | None = None
     seed: Annotated[int, Field(ge=0, lt=2**63)] | None = Field(
         None, description="random seed; a fresh one is drawn (and reported) when omitted")
-    params: ParamsIn = Field(default_factory=lambda: ParamsIn())
+    params: ParamsIn = Field(default_factory=lambda: ParamsIn.model_validate({}))
 
     @model_validator(mode="after")
     def _one_target_kind(self) -> PlanIn:
