@@ -96,7 +96,8 @@ def _colony(nbr: NDArray[np.int32], step: NDArray[np.float64], eta_a: NDArray[np
                 if kind == 0:
                     eta = eta_a[c, k] + g[j]
                 else:
-                    eta = g[c] / (eta_a[c, k] + g[j])
+                    d = eta_a[c, k]
+                    eta = d / (2.0 * d + g[j] - g[c])
                 t = tau[j] if alpha == 1.0 else tau[j] ** alpha
                 w = t * (eta if beta == 1.0 else eta ** beta)
                 if w > 0.0:

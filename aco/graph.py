@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
@@ -68,28 +69,62 @@ def move_graph(grid: Grid) -> MoveGraph:
     points = np.ascontiguousarray(grid.points, np.float64)
     n = points.shape[0]
     free = np.asarray(grid.obs) == 1
-    mov = np.asarray(grid.mov, np.int64)
-    tgt = mov - 1
-    rows = np.arange(n)[:, None]
-    ok = np.asarray(grid.allowed, bool) & (mov > 0) & (tgt != rows)
-    ok &= free[:, None] & free[np.maximum(tgt, 0)]
-    ok[:, 0] = False
-    # Strategy: move the kept columns of each row to the front (stable, so mov order stays),
-    # then cut the table to the widest row.
-    order = np.argsort(~ok, axis=1, kind="stable")
-    ok_s = np.take_along_axis(ok, order, axis=1)
-    tgt_s = np.take_along_axis(tgt, order, axis=1)
-    width = max(int(ok.sum(axis=1).max(initial=0)), 1)
-    ok_s, tgt_s = ok_s[:, :width], tgt_s[:, :width]
-    nbr = np.where(ok_s, tgt_s, -1).astype(np.int32)
-    safe_t = np.maximum(nbr, 0)
-    step = np.where(ok_s, np.linalg.norm(points[safe_t] - points[:, None, :], axis=2), np.inf)
-    r, c = np.nonzero(ok_s)
-    csr = sp.csr_array((step[r, c], (r, nbr[r, c])), shape=(n, n))
-    diff = csr - csr.T
-    symmetric = bool(abs(diff).sum() == 0) if diff.nnz else True
-    return MoveGraph(points, free, np.asarray(grid.S, np.float64), np.ascontiguousarray(nbr),
-                     np.ascontiguousarray(step), csr, symmetric)
+    mov = np.ascontiguousarray(grid.mov, np.int32)
+    allowed = np.ascontiguousarray(grid.allowed, np.bool_)
+    counts = _count(mov, allowed, free)
+    width = max(int(counts.max(initial=0)), 1)
+    indptr = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    nbr, step, indices, data = _compact(mov, allowed, free, points, width, indptr)
+    csr = sp.csr_array((data, indices, indptr), shape=(n, n))
+    symmetric = bool(_symmetric(nbr, step))
+    return MoveGraph(points, free, np.asarray(grid.S, np.float64), nbr, step, csr, symmetric)
+
+
+@numba.njit(cache=True)
+def _count(mov: NDArray[np.int32], allowed: NDArray[np.bool_],
+           free: NDArray[np.bool_]) -> NDArray[np.int64]:  # pragma: no cover
+    """Kept moves per row: allowed, not padding, not the point itself, both ends free."""
+    n, c = mov.shape
+    out = np.zeros(n, np.int64)
+    for i in range(n):
+        if not free[i]:
+            continue
+        for k in range(1, c):
+            j = mov[i, k] - 1
+            if j >= 0 and j != i and allowed[i, k] and free[j]:
+                out[i] += 1
+    return out
+
+
+@numba.njit(cache=True)
+def _compact(mov: NDArray[np.int32], allowed: NDArray[np.bool_], free: NDArray[np.bool_],
+             points: NDArray[np.float64], width: int, indptr: NDArray[np.int64]
+             ) -> tuple[NDArray[np.int32], NDArray[np.float64], NDArray[np.int32],
+                        NDArray[np.float64]]:  # pragma: no cover
+    """The kept moves as padded tables ``(nbr, step)`` and as CSR ``(indices, data)``."""
+    n, c = mov.shape
+    nbr = np.full((n, width), -1, np.int32)
+    step = np.full((n, width), np.inf)
+    indices = np.empty(indptr[n], np.int32)
+    data = np.empty(indptr[n], np.float64)
+    for i in range(n):
+        if not free[i]:
+            continue
+        m = 0
+        for k in range(1, c):
+            j = mov[i, k] - 1
+            if j >= 0 and j != i and allowed[i, k] and free[j]:
+                d = 0.0
+                for a in range(3):
+                    d += (points[j, a] - points[i, a]) ** 2
+                d = np.sqrt(d)
+                nbr[i, m] = j
+                step[i, m] = d
+                indices[indptr[i] + m] = j
+                data[indptr[i] + m] = d
+                m += 1
+    return nbr, step, indices, data
 
 
 def path_length(points: NDArray[np.float64], path: NDArray[np.integer]) -> float:
@@ -109,3 +144,24 @@ def path_length(points: NDArray[np.float64], path: NDArray[np.integer]) -> float
     """
     xyz = points[np.asarray(path, np.int64)]
     return float(np.linalg.norm(np.diff(xyz, axis=0), axis=1).sum())
+
+
+@numba.njit(cache=True)
+def _symmetric(nbr: NDArray[np.int32], step: NDArray[np.float64]) -> bool:  # pragma: no cover
+    """Every move ``i -> j`` has its reverse ``j -> i`` of the same length."""
+    n, w = nbr.shape
+    for i in range(n):
+        for k in range(w):
+            j = nbr[i, k]
+            if j < 0:
+                break
+            found = False
+            for q in range(w):
+                if nbr[j, q] == i:
+                    found = step[j, q] == step[i, k]
+                    break
+                if nbr[j, q] < 0:
+                    break
+            if not found:
+                return False
+    return True

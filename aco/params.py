@@ -43,9 +43,10 @@ class Params:
         (an ant that never revisits a point cannot walk longer).
     heuristic : {"paper", "field"}
         ``"paper"``: equations (6)-(8), ``Q = U^w1 + V^w2 * S^w3`` with straight-line
-        distances. ``"field"`` (beyond the paper): ``Q = h(c) / (d(c, j) + h(j))`` with ``h``
-        the exact grid distance to the leg's end (1 on a shortest-path move, less on a
-        detour, 0 where the end cannot be reached); ``w1..w3`` are then unused.
+        distances. ``"field"`` (beyond the paper): ``Q = d / (d + e)`` with ``d = d(c, j)`` and
+        ``e = d + h(j) - h(c) >= 0`` the detour of the move, ``h`` the exact grid distance to
+        the leg's end: 1 on a shortest-path move, 1/2 for a move sideways, 1/3 for one
+        straight back, 0 where the end cannot be reached; ``w1..w3`` are then unused.
     deposit : {"colony", "best"}
         Path that receives the global update after each colony: the colony's best (the
         paper) or the best found so far (elitist).
@@ -107,7 +108,7 @@ class Params:
                                  field="deposit")
         if (self.tau_min is None) != (self.tau_max is None):
             raise ParameterError("tau_min and tau_max must both be set or both be None",
-                                 field="tau_min" if self.tau_min is None else "tau_max")
+                                 field="tau_max" if self.tau_min is None else "tau_min")
         if self.tau_min is not None and self.tau_max is not None:
             lo = _check_real("tau_min", self.tau_min)
             hi = _check_real("tau_max", self.tau_max)
@@ -154,7 +155,7 @@ def _check_real(name: str, value: object, *, low: float | None = None) -> float:
 #: ``two_opt`` flag is meaningful.
 PRESETS: dict[str, Params] = {
     "paper": Params(),
-    "default": Params(colonies=20, ants=20, alpha=1.0, beta=6.0, xi=0.1, rho=0.3,
+    "default": Params(colonies=20, ants=20, alpha=1.0, beta=10.0, xi=0.1, rho=0.3,
                       tau0=1.0, tau_min=0.05, tau_max=1.0, heuristic="field",
                       deposit="best", seed_optimum=True, two_opt=True),
     "exact": Params(two_opt=True),

@@ -96,6 +96,7 @@ class _Legs:
         self.graph, self.idx, self.p, self.exact = graph, idx, p, exact
         self.rng, self.observer, self.t0 = rng, observer, t0
         self.fields: dict[int, CostToGo] = {}
+        self.optima: dict[tuple[int, int], float] = {}
         self.solved: dict[tuple[int, int], tuple[NDArray[np.int64], float,
                                                  NDArray[np.float64]]] = {}
         self.count = 0
@@ -109,11 +110,13 @@ class _Legs:
     def optimum(self, a: int, b: int) -> float:
         """Grid optimum of leg ``a -> b``, summed like every other path length."""
         s, t = int(self.idx[a]), int(self.idx[b])
-        path = self.field(t).path_from(s)
-        if path is None:
-            raise NoPathError(f"no collision-free path from waypoint {a} to waypoint {b} "
-                              f"(points {s + 1} -> {t + 1})", leg=(a, b))
-        return path_length(self.graph.points, path)
+        if (s, t) not in self.optima:
+            path = self.field(t).path_from(s)
+            if path is None:
+                raise NoPathError(f"no collision-free path from waypoint {a} to waypoint {b} "
+                                  f"(points {s + 1} -> {t + 1})", leg=(a, b))
+            self.optima[(s, t)] = path_length(self.graph.points, path)
+        return self.optima[(s, t)]
 
     def solve(self, a: int, b: int) -> None:
         s, t = int(self.idx[a]), int(self.idx[b])

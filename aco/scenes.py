@@ -16,7 +16,7 @@ from geometry.lattice import cell_indices, point_index
 if TYPE_CHECKING:
     from geometry.grid import Grid
 
-__all__ = ["paper75", "paper_like", "walled_cube"]
+__all__ = ["open_cube", "paper75", "paper_like", "walled_cube"]
 
 Box = tuple[tuple[int, int], tuple[int, int], tuple[int, int]]
 
@@ -39,8 +39,9 @@ def _idx(cells: tuple[int, int, int], *cxyz: tuple[int, int, int]) -> NDArray[np
 
 
 def paper75(*, obstacle: bool = True) -> tuple[Grid, NDArray[np.int64]]:
-    """The paper's 75-point space (5 x 5 x 3 cells, the paper's move table) and points
-    1, 50, 5, 25 of Figure 8.
+    """The paper's 75-point space and the points 1, 50, 5, 25 of its Figure 8.
+
+    5 x 5 x 3 cells of 1 unit with the paper's move table.
 
     Parameters
     ----------
@@ -54,8 +55,10 @@ def paper75(*, obstacle: bool = True) -> tuple[Grid, NDArray[np.int64]]:
 
 
 def paper_like() -> tuple[Grid, NDArray[np.int64]]:
-    """A scene like the paper's experiment: 20 x 20 x 10 cells of 50 mm, three boxes, four
-    waypoints, 26-connectivity."""
+    """A scene like the paper's experiment.
+
+    20 x 20 x 10 cells of 50 mm, three boxes, four waypoints, 26-connectivity.
+    """
     cells = (20, 20, 10)
     boxes: list[Box] = [((4, 8), (3, 15), (0, 7)), ((11, 15), (6, 18), (2, 10)),
                         ((6, 17), (15, 18), (0, 5))]
@@ -65,9 +68,11 @@ def paper_like() -> tuple[Grid, NDArray[np.int64]]:
 
 
 def walled_cube(n: int = 50) -> tuple[Grid, NDArray[np.int64]]:
-    """An ``n^3`` cube (26-connectivity, 20 mm cells) cut by a wall at ``y = n/2`` with one
-    hole near the far corner; the two waypoints sit on either side near the near corner, so
-    the shortest path is a long detour."""
+    """An ``n^3`` cube cut by a wall with one hole: the shortest path is a long detour.
+
+    26-connectivity, 20 mm cells; the wall is at ``y = n/2`` with its hole near the far
+    corner, the two waypoints sit on either side of it near the near corner.
+    """
     cells = (n, n, n)
     h = n // 2
     hole = max(n // 10, 1)
@@ -77,3 +82,10 @@ def walled_cube(n: int = 50) -> tuple[Grid, NDArray[np.int64]]:
     grid = _grid(cells, 20.0, boxes, "26")
     wps = _idx(cells, (n // 10, h - n // 5, n // 10), (n // 10, h + n // 5, n // 10))
     return grid, wps
+
+
+def open_cube(n: int = 50) -> tuple[Grid, NDArray[np.int64]]:
+    """An empty ``n^3`` cube (26-connectivity, 20 mm cells), waypoints at opposite corners."""
+    cells = (n, n, n)
+    grid = _grid(cells, 20.0, [], "26")
+    return grid, _idx(cells, (1, 1, 1), (n - 2, n - 2, n - 2))
