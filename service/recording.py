@@ -25,7 +25,7 @@ import re
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from mcap.writer import CompressionType, Writer
@@ -211,14 +211,14 @@ def _time(ns: int) -> dict[str, int]:
     return {"sec": int(ns // 1_000_000_000), "nsec": int(ns % 1_000_000_000)}
 
 
-def _v(p: Sequence[float]) -> dict[str, float]:
+def _v(p: Any) -> dict[str, float]:
     return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
 
 
 _IDENT_Q = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
 
 
-def _pose(position: Sequence[float] = (0.0, 0.0, 0.0),
+def _pose(position: Any = (0.0, 0.0, 0.0),
           orientation: Mapping[str, float] | None = None) -> dict[str, Any]:
     return {"position": _v(position), "orientation": dict(orientation or _IDENT_Q)}
 
@@ -408,7 +408,7 @@ class PlanRecorder:
             raise
         return self
 
-    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> bool:
+    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> Literal[False]:
         try:
             if exc is not None and self._started and not self._finished:
                 from aco.errors import Cancelled
@@ -437,7 +437,7 @@ class PlanRecorder:
             sid = w.register_schema(schema_name, "jsonschema",
                                     json_bytes(_SCHEMAS[schema_name]))
             self._channels[topic] = w.register_channel(topic, "json", sid)
-        meshes = []
+        meshes: list[dict[str, Any]] = []
         for i, src in mesh_sources(self.scene):
             meshes.append({"obstacle": i, "name": str(src.name),
                            "file_type": str(src.file_type),

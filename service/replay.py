@@ -313,9 +313,9 @@ def read_run(file: str | Path | bytes | IO[bytes]) -> RunSummary:
     if result is not None:
         for r in result.get("legs") or []:
             key = (r.get("from"), r.get("to"))
-            leg = legs.get(key) or legs.get(tuple(reversed(key)))  # type: ignore[arg-type]
-            if leg is not None:
-                leg.update(length=r.get("length"), optimum=r.get("optimum"),
+            found = legs.get(key) or legs.get(tuple(reversed(key)))
+            if found is not None:
+                found.update(length=r.get("length"), optimum=r.get("optimum"),
                            gap=r.get("gap"))
     tsp_msgs = c.topic("/aco/tsp")
     tsp = None
@@ -323,7 +323,7 @@ def read_run(file: str | Path | bytes | IO[bytes]) -> RunSummary:
         last = tsp_msgs[-1]
         tsp = {"colonies": len(tsp_msgs), "best_so_far": last.get("best_so_far"),
                "order": last.get("order")}
-    counts = {}
+    counts: dict[str, int] = {}
     for m in c.messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
     logs = [{"level": m.get("level"), "message": m.get("message")}
@@ -507,11 +507,12 @@ def recorded_plot_document(summary: RunSummary) -> dict[str, Any]:
     by_leg: dict[tuple[int, ...], list[dict[str, Any]]] = {}
     for m in summary.convergence:
         by_leg.setdefault(tuple(m.get("leg") or ()), []).append(m)
-    final = {(r.get("from"), r.get("to")): r for r in res.get("legs") or []}
+    final: dict[tuple[Any, ...], dict[str, Any]] = {
+        (r.get("from"), r.get("to")): r for r in res.get("legs") or []}
     legs = []
-    keys = list(final) if final else list(by_leg)
+    keys: list[tuple[Any, ...]] = list(final) if final else list(by_leg)
     for key in keys:
-        msgs = by_leg.get(tuple(key), [])  # type: ignore[arg-type]
+        msgs = by_leg.get(tuple(key), [])
         leg = dict(final.get(key) or {"from": key[0], "to": key[1], "optimum": None,
                                       "gap": 0.0})
         if msgs:

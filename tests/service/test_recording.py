@@ -121,8 +121,9 @@ def record(scene, grid, *, fail: BaseException | None = None) -> bytes:
             if fail is not None:
                 raise fail
             rec.result(RESULT)
-    except type(fail) if fail is not None else ():  # type: ignore[misc]
-        pass
+    except BaseException as exc:
+        if exc is not fail:
+            raise
     return buf.getvalue()
 
 
@@ -168,7 +169,7 @@ def test_independent_reader_counts(data):
     counts = {topics[k]: v for k, v in summary.statistics.channel_message_counts.items()}
     assert counts == expected
     seen: dict[str, int] = {}
-    for schema, channel, message in reader.iter_messages():
+    for schema, channel, _message in reader.iter_messages():
         assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
         assert schema.name == TOPICS[channel.topic]
         seen[channel.topic] = seen.get(channel.topic, 0) + 1
@@ -190,7 +191,7 @@ def test_messages_match_official_foxglove_schemas(data):
                                             "foxglove.Log")}
     checked: dict[str, int] = {}
     reader = make_reader(io.BytesIO(data))
-    for schema, channel, message in reader.iter_messages():
+    for schema, _channel, message in reader.iter_messages():
         doc = json.loads(message.data, parse_constant=_no_constant)
         own = json.loads(schema.data)
         jsonschema.Draft202012Validator(own).validate(doc)  # the schema in the file
@@ -326,3 +327,41 @@ def test_summary_offsets_and_crc_fields(data):
     # the footer is where a seeking reader expects it and its summary CRC is set
     (summary_start, _, crc) = struct.unpack("<QQI", data[-8 - 20:-8])
     assert summary_start > 0 and crc != 0
+
+
+MCAP_CORE_CHECK = r"""
+const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
+const fzstd = require("fzstd");
+const bytes = require("fs").readFileSync(process.argv[1]);
+const handlers = { zstd: (b, n) => fzstd.decompress(b, new Uint8Array(Number(n))) };
+(async () => {
+  const readable = { size: async () => BigInt(bytes.length),
+                     read: async (o, l) => bytes.subarray(Number(o), Number(o) + Number(l)) };
+  const r = await McapIndexedReader.Initialize({ readable, decompressHandlers: handlers });
+  let n = 0;
+  for await (const m of r.readMessages({ validateCrcs: true })) { n++; }
+  const s = new McapStreamReader({ decompressHandlers: handlers, validateCrcs: true });
+  s.append(bytes); while (s.nextRecord()) {}
+  if (!s.done()) throw new Error("stream not done");
+  console.log(n);
+})().catch(e => { console.error(e.message); process.exit(1); });
+"""
+
+
+def test_foxglove_mcap_core_reader(data, tmp_path):
+    """Foxglove's own reader (npm @mcap/core + fzstd), when ANTPATH_MCAP_JS names a
+    node_modules directory holding them (not needed in CI)."""
+    import os
+    import shutil
+    import subprocess
+
+    modules = os.environ.get("ANTPATH_MCAP_JS")
+    node = shutil.which("node")
+    if not modules or node is None:
+        pytest.skip("set ANTPATH_MCAP_JS=<dir>/node_modules with @mcap/core and fzstd")
+    p = tmp_path / "run.mcap"
+    p.write_bytes(data)
+    out = subprocess.run([node, "-e", MCAP_CORE_CHECK, str(p)], capture_output=True, text=True,
+                         env={**os.environ, "NODE_PATH": modules}, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert int(out.stdout) == sum(1 for _ in make_reader(io.BytesIO(data)).iter_messages())
