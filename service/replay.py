@@ -99,7 +99,8 @@ def _load_bytes(file: str | Path | bytes | bytearray | IO[bytes]) -> tuple[bytes
     return bytes(data), str(getattr(file, "name", "recording"))
 
 
-def read_mcap(file: str | Path | bytes | IO[bytes]) -> McapContents:
+def read_mcap(file: str | Path | bytes | IO[bytes], *, name: str | None = None
+              ) -> McapContents:
     """Read and check a whole MCAP file.
 
     Raises
@@ -108,11 +109,11 @@ def read_mcap(file: str | Path | bytes | IO[bytes]) -> McapContents:
         The file is not MCAP, is truncated, or a record is damaged; the message says what
         and which record (number, type, byte offset).
     """
-    data, name = _load_bytes(file)
+    data, source = _load_bytes(file)
     try:
         return _scan(data)
     except _Damaged as exc:
-        raise UserError(f"damaged recording: {exc}", field=name) from None
+        raise UserError(f"damaged recording: {exc}", field=name or source) from None
 
 
 def _scan(data: bytes) -> McapContents:
@@ -287,7 +288,7 @@ def read_run(file: str | Path | bytes | IO[bytes]) -> RunSummary:
         Damaged or truncated file, or not an antpath recording.
     """
     data, name = _load_bytes(file)
-    c = read_mcap(data)
+    c = read_mcap(data, name=name)
     meta = c.metadata.get(METADATA_NAME)
     if meta is None:
         raise UserError(f"no {METADATA_NAME!r} metadata record: not an antpath recording",
