@@ -307,6 +307,8 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
             continue
         seen.add(i)
         first = rank == 0
+        ax.plot([xyz[0], xyz[0]], [xyz[1], xyz[1]], [lo[2], xyz[2]], color="0.45", lw=0.8,
+                ls=":", zorder=2)
         ax.scatter([xyz[0]], [xyz[1]], [xyz[2]], s=130, marker="o",
                    color="#27ae60" if first else "#1f4e99", edgecolors="white",
                    linewidths=1.4, depthshade=False, zorder=7)
@@ -336,8 +338,13 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     if mode == "auto" and result.get("order"):
         sub += f", order {_order_text(result)}"
     sub += f" \u2014 length {length:.4g}"
-    if optimum:
-        sub += f" (grid optimum {optimum:.4g}, gap {100 * (length / optimum - 1):+.1f}%)"
+    grid_length = result.get("grid_length")
+    if optimum and grid_length is not None:
+        gap = float(grid_length) / optimum - 1.0
+        gap = 0.0 if abs(gap) < 1e-9 else gap
+        smoothed = abs(float(grid_length) - length) > 1e-9 * max(1.0, length)
+        sub += (f"\n{'smoothed from ' if smoothed else ''}grid path {float(grid_length):.4g}, "
+                f"grid optimum {optimum:.4g} (gap {100 * gap:.1f}%)")
     lines.append(sub)
     ax.set_title("\n".join(lines), fontsize=11)
     if handles:
@@ -488,7 +495,7 @@ def plot_result(scene: Any, grid: Any, result: Mapping[str, Any], out_dir: str |
                         view=view),
              plot_ddiag(result, out / f"{prefix}ddiag.png",
                         title=None if title is None else f"Ddiag \u2014 {title} ({mode})")]
-    if mode == "auto" or result.get("tsp_history") is not None:
+    if mode == "auto" or result.get("tsp_history"):
         files.append(plot_tsp(result, out / f"{prefix}tspddiag.png",
                               title=None if title is None else f"tspDdiag \u2014 {title}"))
     return files

@@ -1,0 +1,127 @@
+"""``antpath sweep``: vary solver parameters over seeded runs (the paper's Figures 12-15)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from geometry.grid import build_grid
+from service.commands.demo import EXAMPLES
+from service.commands.plan import (
+    add_request_arguments,
+    parse_params,
+    parse_points,
+    parse_waypoints,
+)
+from service.errors import UserError
+from service.planning import PlanRequest, validate_request
+from service.progress import want_progress
+from service.scenefile import load_scene_file
+from service.sweep import (
+    PAPER_VALUES,
+    SweepSpec,
+    ValueSummary,
+    paper_spec,
+    parse_vary,
+    run_sweep,
+    summarise,
+    write_csv,
+    write_figures,
+    write_summary_csv,
+)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sweep", help="vary solver parameters over seeded runs: convergence "
+                                     "figures and a CSV (paper Figures 12-15)")
+    p.add_argument("scene", nargs="?", help="scene file (JSON or YAML); not with --paper")
+    add_request_arguments(p)
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=V1,V2,...",
+                   help="a parameter and its values, e.g. w1=0.25,0.5,1,2,5; a joint "
+                        "variation sets several together: w1=w2=w3=0.5,1,2. Repeat for "
+                        "more experiments (one at a time, the others at the base value)")
+    p.add_argument("--seeds", type=int, default=5, help="seeds per value (default 5)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: one per CPU); results do not depend on it")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's four experiments on its 75-point space: w3, w2, w1 and "
+                        f"w1=w2=w3 over {', '.join(f'{v:g}' for v in PAPER_VALUES)}")
+    p.add_argument("--out", default="antpath-sweep", help="output folder (default "
+                                                          "./antpath-sweep)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=run)
+
+
+def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
+    base_seed = args.seed if args.seed is not None else 0
+    if args.paper:
+        if args.scene or args.vary or args.waypoints or args.points:
+            raise UserError("--paper fixes the scene, the points and the variations",
+                            field="--paper")
+        spec = paper_spec(seeds=args.seeds, seed=base_seed)
+        overrides = parse_params(args.param, args)
+        if overrides:
+            spec = SweepSpec(replace(spec.request, params={**spec.request.params, **overrides}),
+                             spec.variations, spec.seeds)
+        return EXAMPLES / "paper75.json", spec
+    if not args.scene:
+        raise UserError("give a scene file (or --paper)", field="scene")
+    if (args.waypoints is None) == (args.points is None):
+        raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    request = PlanRequest(
+        waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
+        points=parse_points(args.points) if args.points is not None else None,
+        mode=args.mode, end=args.end, closed=args.closed, preset=args.preset,
+        smooth=args.smooth if args.smooth is not None else False, seed=base_seed,
+        params=parse_params(args.param, args))
+    return Path(args.scene), SweepSpec(request, tuple(parse_vary(v) for v in args.vary),
+                                       args.seeds)
+
+
+def run(args: argparse.Namespace) -> int:
+    scene_path, spec = spec_from_args(args)
+    if args.workers is not None and args.workers < 1:
+        raise UserError("need at least one worker", field="--workers")
+    scene = load_scene_file(scene_path)
+    grid = build_grid(scene)
+    validate_request(grid, spec.request)
+    for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
+        for value in var.values:
+            validate_request(grid, spec.run_request(vi, value, spec.base_seed))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    n = len(spec.tasks())
+    t0 = time.perf_counter()
+    with tqdm(total=n, desc="sweep", unit="run", disable=not want_progress(args.quiet),
+              file=sys.stderr, dynamic_ncols=True) as bar:
+        result = run_sweep(spec, scene, grid, workers=args.workers,
+                           on_done=lambda _: bar.update(1))
+    seconds = time.perf_counter() - t0
+    files = [write_csv(result, out / "runs.csv")]
+    summary = summarise(result)
+    files.append(write_summary_csv(summary, out / "summary.csv"))
+    files += write_figures(result, out, title="the paper's 75-point space, points 1 -> 50"
+                           if args.paper else "")
+    print_summary(summary)
+    print(f"\n{n} runs in {seconds:.1f} s; wrote {', '.join(str(f) for f in files)}")
+    return 0
+
+
+def _pct(x: float | None, width: int, digits: int) -> str:
+    return f"{'-':>{width}}" if x is None else f"{100 * x:>{width - 1}.{digits}f}%"
+
+
+def print_summary(summary: list[ValueSummary]) -> None:
+    print(f"{'experiment':<12} {'value':>6} {'optimal':>8} {'failed':>6} {'gap(c1)':>8} "
+          f"{'1st optimal colony':>18} {'final gap':>9} {'s/run':>6}")
+    for s in summary:
+        first = "-" if s.median_first_optimal_colony is None else \
+            f"{s.median_first_optimal_colony:.0f}"
+        print(f"{s.experiment:<12} {s.value:>6g} {s.reached_optimum:>4}/{s.runs:<3} "
+              f"{s.failed:>6} {_pct(s.median_first_colony_gap, 8, 1)} {first:>18} "
+              f"{_pct(s.median_final_gap, 9, 2)} {s.median_seconds:>6.2f}")

@@ -1,0 +1,386 @@
+"""Parameter sweeps (the paper's Figures 12-15): many seeded plans, one curve per value.
+
+A sweep is a list of *variations*, each varying one solver parameter (or several jointly,
+``w1=w2=w3``) over a list of values while every other parameter keeps the base request's
+value, one variation at a time as in the paper. Every (variation, value, seed) is one run of
+:func:`service.planning.run_plan` with the seed ``base_seed + seed_index`` (the same seeds
+for every value: common random numbers), so the numbers do not depend on the number of
+worker processes nor on the order in which runs finish.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+import statistics
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from aco.errors import ACOError
+from service.errors import UserError
+from service.planning import PARAM_NAMES, PlanRequest, run_plan
+
+__all__ = [
+    "PAPER_REQUEST",
+    "PAPER_VALUES",
+    "CSV_COLUMNS",
+    "RunOutcome",
+    "SweepResult",
+    "SweepSpec",
+    "Variation",
+    "paper_spec",
+    "parse_vary",
+    "run_sweep",
+    "summarise",
+    "write_csv",
+    "write_figures",
+    "write_summary_csv",
+]
+
+INT_PARAMS = ("colonies", "ants")
+
+#: Section 3: start point 1, end point 50, tau0 1000, 100 colonies of 40 ants, preset paper.
+PAPER_REQUEST = PlanRequest(points=(1, 50), mode="manual", preset="paper", smooth=False,
+                            seed=0, params={"tau0": 1000.0, "colonies": 100, "ants": 40})
+#: Values of each of the paper's four experiments (the paper prints its curves but not the
+#: values; w1 = 5 is named in the text). The same list for all four.
+PAPER_VALUES = (0.25, 0.5, 0.75, 1.0, 2.0, 5.0)
+
+CSV_COLUMNS = ("experiment", "value", "seed", "colony", "best_length", "best_so_far",
+               "optimum", "final_length", "final_gap", "error")
+
+
+@dataclass(frozen=True)
+class Variation:
+    """One experiment: ``names`` set together to each of ``values``."""
+
+    names: tuple[str, ...]
+    values: tuple[float, ...]
+
+    @property
+    def label(self) -> str:
+        """``"w1"`` or, for a joint variation, ``"w1=w2=w3"``."""
+        return "=".join(self.names)
+
+    @property
+    def slug(self) -> str:
+        """File-name form of :attr:`label` (``"w1-w2-w3"``)."""
+        return re.sub(r"[^A-Za-z0-9_]+", "-", self.label).strip("-")
+
+    def params(self, value: float) -> dict[str, float]:
+        """The overrides of one value."""
+        return {n: (int(value) if n in INT_PARAMS else float(value)) for n in self.names}
+
+
+def parse_vary(text: str) -> Variation:
+    """Parse ``NAME=V1,V2,...`` or a joint ``NAME=NAME=...=V1,V2,...``."""
+    parts = [p.strip() for p in text.split("=")]
+    if len(parts) < 2 or not parts[-1]:
+        raise UserError(f"{text!r} is not NAME=V1,V2,...", field="--vary")
+    names = tuple(parts[:-1])
+    for name in names:
+        if name not in PARAM_NAMES:
+            raise UserError(f"unknown parameter {name!r}; one of {', '.join(PARAM_NAMES)}",
+                            field="--vary")
+    if len(set(names)) != len(names):
+        raise UserError(f"{text!r} names a parameter twice", field="--vary")
+    try:
+        values = tuple(float(v) for v in parts[-1].split(",") if v.strip())
+    except ValueError:
+        raise UserError(f"{parts[-1]!r} is not a list of numbers", field="--vary") from None
+    if not values:
+        raise UserError(f"{text!r} gives no values", field="--vary")
+    for name in names:
+        if name in INT_PARAMS and any(v != int(v) or v < 1 for v in values):
+            raise UserError(f"{name} takes whole numbers >= 1", field="--vary")
+    return Variation(names, values)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What to sweep: a base request (seeded), the variations and the number of seeds."""
+
+    request: PlanRequest
+    variations: tuple[Variation, ...]
+    seeds: int = 5
+
+    def __post_init__(self) -> None:
+        if self.seeds < 1:
+            raise UserError("need at least one seed", field="--seeds")
+        if not self.variations:
+            raise UserError("give at least one --vary NAME=V1,V2,...", field="--vary")
+        labels = [v.label for v in self.variations]
+        if len(set(labels)) != len(labels):
+            raise UserError("the same parameter is varied twice", field="--vary")
+
+    @property
+    def base_seed(self) -> int:
+        return int(self.request.seed or 0)
+
+    def tasks(self) -> list[tuple[int, int, float, int]]:
+        """Every run as ``(variation index, value index, value, seed)``, in output order."""
+        return [(vi, k, value, self.base_seed + s)
+                for vi, var in enumerate(self.variations)
+                for k, value in enumerate(var.values)
+                for s in range(self.seeds)]
+
+    def run_request(self, variation: int, value: float, seed: int) -> PlanRequest:
+        params = {**dict(self.request.params), **self.variations[variation].params(value)}
+        return replace(self.request, params=params, seed=seed)
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """One run: the per-colony best total length (summed over the legs) and the end."""
+
+    variation: int
+    value: float
+    seed: int
+    history: tuple[float | None, ...]
+    optimum: float | None
+    final_length: float | None
+    final_gap: float | None
+    seconds: float
+    error: str = ""
+
+
+@dataclass
+class SweepResult:
+    """All runs of a sweep, in :meth:`SweepSpec.tasks` order."""
+
+    spec: SweepSpec
+    runs: list[RunOutcome] = field(default_factory=list)
+
+
+# ----------------------------------------------------------------------------- running
+
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(scene: Any, grid: Any) -> None:
+    from geometry.world import World
+
+    _WORKER["scene"], _WORKER["grid"] = scene, grid
+    _WORKER["world"] = World(scene)
+
+
+def _run_one(spec: SweepSpec, task: tuple[int, int, float, int]) -> RunOutcome:
+    vi, _, value, seed = task
+    request = spec.run_request(vi, value, seed)
+    try:
+        doc = run_plan(_WORKER["scene"], _WORKER["grid"], request, world=_WORKER["world"])
+    except ACOError as exc:
+        return RunOutcome(vi, value, seed, (), None, None, None, 0.0, error=str(exc))
+    legs = doc["legs"]
+    colonies = max((len(leg["history"]) for leg in legs), default=0)
+    history: list[float | None] = []
+    for c in range(colonies):
+        parts = [leg["history"][c] if c < len(leg["history"]) else None for leg in legs]
+        history.append(None if any(p is None for p in parts) else float(sum(parts)))
+    optimum = float(sum(leg["optimum"] for leg in legs))
+    grid_length = float(doc["grid_length"])
+    gap = grid_length / optimum - 1.0 if optimum > 0 else 0.0
+    return RunOutcome(vi, value, seed, tuple(history), optimum, grid_length,
+                      0.0 if abs(gap) < 1e-12 else gap, float(doc.get("seconds", 0.0)))
+
+
+def run_sweep(spec: SweepSpec, scene: Any, grid: Any, *, workers: int | None = None,
+              on_done: Callable[[RunOutcome], None] | None = None) -> SweepResult:
+    """Run every task of ``spec`` on ``scene``/``grid``, over ``workers`` processes.
+
+    ``workers=1`` runs in this process. The result lists the runs in task order whatever
+    the worker count; ``on_done`` is called as each run finishes (progress bars).
+    """
+    tasks = spec.tasks()
+    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    outcomes: list[RunOutcome | None] = [None] * len(tasks)
+    if workers == 1:
+        saved = dict(_WORKER)
+        try:
+            _init_worker(scene, grid)
+            for i, task in enumerate(tasks):
+                outcomes[i] = _run_one(spec, task)
+                if on_done is not None:
+                    on_done(outcomes[i])  # type: ignore[arg-type]
+        finally:
+            _WORKER.clear()
+            _WORKER.update(saved)
+    else:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
+                                 initargs=(scene, grid)) as pool:
+            futures = {pool.submit(_run_one, spec, task): i for i, task in enumerate(tasks)}
+            for fut in as_completed(futures):
+                outcome = fut.result()
+                outcomes[futures[fut]] = outcome
+                if on_done is not None:
+                    on_done(outcome)
+    return SweepResult(spec, [o for o in outcomes if o is not None])
+
+
+def paper_spec(*, seeds: int = 5, seed: int = 0,
+               values: Sequence[float] = PAPER_VALUES) -> SweepSpec:
+    """The paper's four experiments (Figures 12-15) on its 75-point space."""
+    vals = tuple(float(v) for v in values)
+    return SweepSpec(replace(PAPER_REQUEST, seed=seed),
+                     (Variation(("w3",), vals), Variation(("w2",), vals),
+                      Variation(("w1",), vals), Variation(("w1", "w2", "w3"), vals)),
+                     seeds)
+
+
+# ----------------------------------------------------------------------------- output
+
+
+def _num(x: float | None) -> str:
+    return "" if x is None or not math.isfinite(x) else repr(float(x))
+
+
+def _best_so_far(history: Iterable[float | None]) -> list[float | None]:
+    out: list[float | None] = []
+    best = math.inf
+    for h in history:
+        if h is not None:
+            best = min(best, h)
+        out.append(best if math.isfinite(best) else None)
+    return out
+
+
+def write_csv(result: SweepResult, path: Path) -> Path:
+    """One row per (run, colony): :data:`CSV_COLUMNS`; a failed run has one row, colony 0."""
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for run in result.runs:
+            label = result.spec.variations[run.variation].label
+            common = [label, repr(run.value), run.seed]
+            tail = [_num(run.optimum), _num(run.final_length), _num(run.final_gap), run.error]
+            if not run.history:
+                w.writerow(common + [0, "", ""] + tail)
+                continue
+            for c, (h, b) in enumerate(zip(run.history, _best_so_far(run.history),
+                                           strict=True)):
+                w.writerow(common + [c + 1, _num(h), _num(b)] + tail)
+    return path
+
+
+@dataclass(frozen=True)
+class ValueSummary:
+    """How the seeds of one value fared."""
+
+    experiment: str
+    value: float
+    runs: int
+    failed: int
+    reached_optimum: int
+    median_final_gap: float | None
+    median_first_optimal_colony: float | None
+    median_first_colony_gap: float | None
+    median_seconds: float
+
+
+def _first_optimal(run: RunOutcome) -> int | None:
+    if run.optimum is None:
+        return None
+    for c, h in enumerate(run.history):
+        if h is not None and h <= run.optimum * (1 + 1e-9):
+            return c + 1
+    return None
+
+
+def _median(xs: Sequence[float]) -> float | None:
+    return float(statistics.median(xs)) if xs else None
+
+
+def summarise(result: SweepResult) -> list[ValueSummary]:
+    """One :class:`ValueSummary` per (variation, value), in spec order."""
+    out = []
+    for vi, var in enumerate(result.spec.variations):
+        for value in var.values:
+            runs = [r for r in result.runs if r.variation == vi and r.value == value]
+            ok = [r for r in runs if not r.error]
+            firsts = [f for f in (_first_optimal(r) for r in ok) if f is not None]
+            gaps0 = [r.history[0] / r.optimum - 1 for r in ok
+                     if r.history and r.history[0] is not None and r.optimum]
+            out.append(ValueSummary(
+                var.label, value, len(runs), len(runs) - len(ok), len(firsts),
+                _median([r.final_gap for r in ok if r.final_gap is not None]),
+                _median([float(f) for f in firsts]), _median(gaps0),
+                _median([r.seconds for r in runs]) or 0.0))
+    return out
+
+
+def write_summary_csv(summary: Sequence[ValueSummary], path: Path) -> Path:
+    """The per-value summary (seconds left out: it is the only non-reproducible number)."""
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(["experiment", "value", "runs", "failed", "reached_optimum",
+                    "median_final_gap", "median_first_optimal_colony",
+                    "median_first_colony_gap"])
+        for s in summary:
+            w.writerow([s.experiment, repr(s.value), s.runs, s.failed, s.reached_optimum,
+                        _num(s.median_final_gap), _num(s.median_first_optimal_colony),
+                        _num(s.median_first_colony_gap)])
+    return path
+
+
+def _quantiles(columns: list[list[float | None]]) -> tuple[list[float], list[float],
+                                                           list[float]]:
+    med, low, high = [], [], []
+    for col in columns:
+        xs = sorted(x for x in col if x is not None)
+        if not xs:
+            med.append(math.nan)
+            low.append(math.nan)
+            high.append(math.nan)
+            continue
+        med.append(float(statistics.median(xs)))
+        if len(xs) >= 2:
+            q = statistics.quantiles(xs, n=4, method="inclusive")
+            low.append(q[0])
+            high.append(q[2])
+        else:
+            low.append(xs[0])
+            high.append(xs[0])
+    return med, low, high
+
+
+def write_figures(result: SweepResult, out_dir: Path, *, title: str = "") -> list[Path]:
+    """One convergence figure per variation: ``sweep-{slug}.png``."""
+    from service import plots
+
+    files = []
+    for vi, var in enumerate(result.spec.variations):
+        curves: dict[str, list[float]] = {}
+        bands: dict[str, tuple[list[float], list[float]]] = {}
+        optimum = None
+        for value in var.values:
+            runs = [r for r in result.runs if r.variation == vi and r.value == value
+                    and not r.error]
+            label = f"{var.label} = {value:g}"
+            failed = sum(1 for r in result.runs if r.variation == vi and r.value == value
+                         and r.error)
+            if failed:
+                label += f" ({failed} failed)"
+            if not runs:
+                curves[label] = []
+                continue
+            optimum = runs[0].optimum if optimum is None else optimum
+            n = max(len(r.history) for r in runs)
+            columns = [[r.history[c] if c < len(r.history) else None for r in runs]
+                       for c in range(n)]
+            med, low, high = _quantiles(columns)
+            curves[label] = med
+            bands[label] = (low, high)
+        base = ", ".join(f"{k}={v:g}" for k, v in sorted(result.spec.request.params.items())
+                         if k not in var.names)
+        heading = title or f"varying {var.label}"
+        heading += f"\n{result.spec.seeds} seeds, median and quartiles"
+        if base:
+            heading += f"; {base}"
+        files.append(plots.plot_convergence(curves, out_dir / f"sweep-{var.slug}.png",
+                                            optimum=optimum, title=heading, bands=bands))
+    return files
