@@ -107,6 +107,7 @@ def _store(data_dir: str) -> Store:
 def warm_up(data_dir: str) -> int:
     """Import everything and open the store (run once per worker at start-up)."""
     _store(data_dir)
+    time.sleep(0.2)  # stay busy so that the next warm-up task starts another worker
     return os.getpid()
 
 

@@ -9,6 +9,7 @@ Every 4xx/5xx the API sends is ``application/problem+json`` with ``type``, ``tit
 from __future__ import annotations
 
 import logging
+import re
 from http import HTTPStatus
 from typing import Any
 
@@ -95,10 +96,26 @@ def from_exception(exc: BaseException) -> dict[str, Any]:
     return problem(500, "internal server error", slug="internal-error")
 
 
+def _model_names() -> frozenset[str]:
+    from pydantic import BaseModel
+
+    from service import api_models
+
+    return frozenset(k for k, v in vars(api_models).items()
+                     if isinstance(v, type) and issubclass(v, BaseModel))
+
+
+_MODEL_NAMES = _model_names()
+_LABEL = re.compile(r"[\[\](),-]")
+
+
 def field_path(loc: tuple[Any, ...] | list[Any]) -> str:
-    """``("body", "obstacles", 0, "box", "box", "min", 1)`` -> ``obstacles[0].box.min[1]``."""
+    """``("body", "obstacles", 0, "box", "box", "min", 1)`` -> ``obstacles[0].box.min[1]``.
+
+    Pydantic's labels for union members and validators are dropped.
+    """
     parts = list(loc)
-    if parts and parts[0] in ("body",):
+    if parts and parts[0] == "body":
         parts = parts[1:]
     out = ""
     prev: Any = None
@@ -107,8 +124,7 @@ def field_path(loc: tuple[Any, ...] | list[Any]) -> str:
             out += f"[{p}]"
         elif isinstance(prev, int) and p in UNION_TAGS and p != "mesh_id":
             pass  # the discriminated union's tag, repeated by its own field
-        elif p in ("function-after[_one_target_kind()]", "function-before[_no_server_paths()]",
-                   "tagged-union[...]"):
+        elif _LABEL.search(str(p)) or p in _MODEL_NAMES:
             pass
         else:
             out += ("." if out else "") + str(p)
@@ -131,7 +147,9 @@ def _validation_errors(exc: RequestValidationError) -> list[dict[str, str]]:
                 msg = tail
         if e.get("type") == "missing" and path:
             msg = "field required"
-        errors.append({"field": path or "body", "message": msg})
+        item = {"field": path or "body", "message": msg}
+        if item not in errors:
+            errors.append(item)
     return errors
 
 
@@ -152,6 +170,9 @@ async def _http_handler(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, StarletteHTTPException)
     status = exc.status_code if 400 <= exc.status_code <= 599 else 500
     detail = exc.detail if isinstance(exc.detail, str) else _title(status)
+    if status == 400 and detail == "There was an error parsing the body":
+        return problem_response(problem(422, "the body cannot be parsed (malformed or nested "
+                                        "too deeply)", field="body"))
     if status == 404 and detail == "Not Found":
         detail = f"no route for {request.method} {request.url.path}"
     headers = dict(exc.headers or {})
