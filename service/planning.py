@@ -10,13 +10,14 @@ import math
 import secrets
 import time
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import IO, Any
 
 import numpy as np
 
 import aco
 from aco.errors import ACOError
+from aco.planner import resolve_waypoints
 from geometry.grid import Grid
 from geometry.scene import Scene
 from geometry.world import World
@@ -87,7 +88,7 @@ def solver_params(request: PlanRequest) -> aco.Params:
         raise ACOError(f"unknown preset {request.preset!r}; one of {sorted(aco.PRESETS)}",
                        field="preset")
     overrides = {("lam" if k == "lambda" else k): v for k, v in request.params.items()}
-    return base.replace(**overrides)
+    return replace(base, **overrides)
 
 
 def request_targets(grid: Grid, request: PlanRequest) -> np.ndarray:
@@ -118,7 +119,7 @@ def validate_request(grid: Grid, request: PlanRequest) -> aco.Params:
     targets = request_targets(grid, request)
     if len(targets) < 2:
         raise ACOError("at least two waypoints are needed", field="waypoints")
-    aco.resolve_waypoints(grid, targets)
+    resolve_waypoints(grid, targets)
     return params
 
 
@@ -188,7 +189,7 @@ def result_document(result: aco.PlanResult, *, seed: int, request: PlanRequest) 
         "grid_length": float(result.grid_length),
         "legs": legs,
         "mode": result.mode, "end": result.end, "closed": bool(result.closed),
-        "preset": result.preset, "smooth": bool(result.smooth),
+        "preset": result.preset, "smooth": bool(result.smoothed),
         "seed": int(seed),
         "params": request.to_doc()["params"],
         "seconds": float(result.seconds),
@@ -203,16 +204,12 @@ def result_document(result: aco.PlanResult, *, seed: int, request: PlanRequest) 
 class Tee:
     """An observer that forwards every event to several observers (``None`` skipped)."""
 
-    def __init__(self, *observers: Any) -> None:
+    def __init__(self, *observers: aco.PlanObserver | None) -> None:
         self.observers = [o for o in observers if o is not None]
 
-    def colony(self, event: Any) -> None:
+    def __call__(self, event: aco.PlanEvent) -> None:
         for o in self.observers:
-            o.colony(event)
-
-    def tsp_colony(self, event: Any) -> None:
-        for o in self.observers:
-            o.tsp_colony(event)
+            o(event)
 
 
 def execute_plan(scene: Scene, grid: Grid, request: PlanRequest, *, mcap: IO[bytes] | None = None,

@@ -7,6 +7,8 @@ from typing import Any
 
 from tqdm import tqdm
 
+from aco.result import TspEvent
+
 
 def want_progress(quiet: bool) -> bool:
     return not quiet and sys.stderr.isatty()
@@ -27,17 +29,15 @@ class ProgressBar:
             self._bar = tqdm(total=total, desc=desc, unit="colony", leave=False,
                              file=sys.stderr, dynamic_ncols=True)
 
-    def colony(self, event: Any) -> None:
+    def __call__(self, event: Any) -> None:
         if not self.enabled:
+            return
+        if isinstance(event, TspEvent):
+            self._switch("tsp", event.colonies, "order")
+            self._bar.update(1)
             return
         a, b = event.leg
         self._switch(("leg", a, b), event.colonies, f"leg {a}->{b}")
-        self._bar.update(1)
-
-    def tsp_colony(self, event: Any) -> None:
-        if not self.enabled:
-            return
-        self._switch("tsp", event.colonies, "order")
         self._bar.update(1)
 
     def close(self) -> None:
