@@ -5,9 +5,18 @@ import pytest
 import trimesh
 
 from geometry.errors import GridLimitError, MeshError, SceneError
-from geometry.scene import (BoxObstacle, CylinderObstacle, MeshObstacle, MeshSource,
-                            PointObstacle, SphereObstacle, load_mesh_bytes, mesh_summary,
-                            parse_scene, scene_to_doc)
+from geometry.scene import (
+    BoxObstacle,
+    CylinderObstacle,
+    MeshObstacle,
+    MeshSource,
+    PointObstacle,
+    SphereObstacle,
+    load_mesh_bytes,
+    mesh_summary,
+    parse_scene,
+    scene_to_doc,
+)
 
 KHI = pathlib.Path("/work/shared/meshes/khi")
 TET = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
