@@ -176,9 +176,25 @@ async def _http_handler(request: Request, exc: Exception) -> Response:
     if status == 404 and detail == "Not Found":
         detail = f"no route for {request.method} {request.url.path}"
     headers = dict(exc.headers or {})
+    if status == 405:
+        headers["Allow"] = ", ".join(_allowed_methods(request))
+        detail = f"{request.method} is not allowed here; use {headers['Allow']}"
     if status == 413:
         headers["Connection"] = "close"
     return problem_response(problem(status, detail), headers=headers or None)
+
+
+def _allowed_methods(request: Request) -> list[str]:
+    """Every method the path supports (Starlette names only the first matching route's)."""
+    from starlette.routing import Match
+
+    methods: set[str] = set()
+    for route in request.app.router.routes:
+        match, _ = route.matches(request.scope)
+        if match != Match.NONE:
+            methods |= set(getattr(route, "methods", None) or ())
+    methods.discard("HEAD")
+    return sorted(methods)
 
 
 async def _domain_handler(request: Request, exc: Exception) -> Response:
