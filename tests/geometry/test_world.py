@@ -172,8 +172,9 @@ def test_khi_interiors_blocked(name):
     s0 = parse_scene({"workspace": {"min": [-1, -1, -1], "max": [1, 1, 1]}, "cells": [1, 1, 1],
                       "obstacles": [{"mesh": name}]}, load_mesh=khi_loader)
     lo, hi = s0.obstacles[0].mesh.bounds
+    pitch = min(0.01, float(min(hi - lo)) / 6)
     s = parse_scene({"workspace": {"min": (lo - 0.05).tolist(), "max": (hi + 0.05).tolist()},
-                     "pitch": min(0.01, float(min(hi - lo)) / 6), "tool": {"sphere": 0.001}, "obstacles": [{"mesh": name}]},
+                     "pitch": pitch, "tool": {"sphere": 0.001}, "obstacles": [{"mesh": name}]},
                     load_mesh=khi_loader)
     mesh = s.obstacles[0].mesh
     w = World(s)
