@@ -115,7 +115,7 @@ def field_path(loc: tuple[Any, ...] | list[Any]) -> str:
     Pydantic's labels for union members and validators are dropped.
     """
     parts = list(loc)
-    if parts and parts[0] == "body":
+    if parts and parts[0] in ("body", "query", "path"):
         parts = parts[1:]
     out = ""
     prev: Any = None
