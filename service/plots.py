@@ -442,7 +442,7 @@ def plot_convergence(curves: Mapping[str, Sequence[float]], path: str | Path, *,
                      optimum: float | None = None, title: str = "",
                      bands: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None,
                      ylabel: str = "best path length of the colony (median over seeds)",
-                     ) -> Path:
+                     log_x: bool = True) -> Path:
     """A sweep's convergence figure (paper Figures 12-15): one curve per parameter value.
 
     Parameters
@@ -453,6 +453,8 @@ def plot_convergence(curves: Mapping[str, Sequence[float]], path: str | Path, *,
         The grid optimum (dashed line).
     bands : mapping of label to (low, high), optional
         A shaded band per curve (e.g. the quartiles over seeds).
+    log_x : bool
+        Colonies on a log axis (the early colonies, where the curves differ, get the room).
     """
     fig, ax = plt.subplots(figsize=(7.6, 4.6), dpi=_DPI)
     cmap = plt.get_cmap("viridis")
@@ -465,13 +467,19 @@ def plot_convergence(curves: Mapping[str, Sequence[float]], path: str | Path, *,
         if bands and label in bands:
             low, high = bands[label]
             ax.fill_between(x, _history(list(low)), _history(list(high)), color=colour,
-                            alpha=0.12, lw=0)
+                            alpha=0.08, lw=0)
     if optimum is not None and math.isfinite(optimum):
         ax.axhline(optimum, color="black", ls="--", lw=1.2, label=f"grid optimum {optimum:.4g}")
-    ax.set_xlabel("colony")
+    n = max((len(c) for c in curves.values()), default=0)
+    if log_x and n > 12:
+        ax.set_xscale("log")
+        ticks = [t for t in (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000) if t <= n]
+        ax.set_xticks(ticks, [str(t) for t in ticks])
+        ax.set_xlim(1, n)
+    ax.set_xlabel("colony" + (" (log scale)" if log_x and n > 12 else ""))
     ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=2 if len(labels) > 5 else 1)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, ncol=2 if len(labels) > 4 else 1)
     ax.set_title(title, fontsize=11)
     fig.tight_layout()
     return _save(fig, Path(path))
@@ -485,7 +493,7 @@ def plot_result(scene: Any, grid: Any, result: Mapping[str, Any], out_dir: str |
                 view: tuple[float, float] | None = None) -> list[Path]:
     """Write every picture of one result into ``out_dir`` and return their paths.
 
-    ``{prefix}space-{mode}.png`` (the 3D view), ``{prefix}ddiag.png`` and, in auto mode,
+    ``{prefix}space-{mode}.png`` (the 3D view), ``{prefix}ddiag-{mode}.png`` and, in auto mode,
     ``{prefix}tspddiag.png``.
     """
     out = Path(out_dir)
@@ -493,7 +501,7 @@ def plot_result(scene: Any, grid: Any, result: Mapping[str, Any], out_dir: str |
     mode = str(result.get("mode", "manual"))
     files = [plot_space(scene, grid, result, out / f"{prefix}space-{mode}.png", title=title,
                         view=view),
-             plot_ddiag(result, out / f"{prefix}ddiag.png",
+             plot_ddiag(result, out / f"{prefix}ddiag-{mode}.png",
                         title=None if title is None else f"Ddiag \u2014 {title} ({mode})")]
     if mode == "auto" or result.get("tsp_history"):
         files.append(plot_tsp(result, out / f"{prefix}tspddiag.png",

@@ -180,8 +180,13 @@ def _run_one(spec: SweepSpec, task: tuple[int, int, float, int]) -> RunOutcome:
     colonies = max((len(leg["history"]) for leg in legs), default=0)
     history: list[float | None] = []
     for c in range(colonies):
-        parts = [leg["history"][c] if c < len(leg["history"]) else None for leg in legs]
-        history.append(None if any(p is None for p in parts) else float(sum(parts)))
+        # A leg without colonies (start = end) adds its length; a colony in which no ant
+        # arrived leaves the total undefined.
+        parts: list[float | None] = [
+            leg["history"][c] if c < len(leg["history"])
+            else (float(leg["grid_length"]) if not leg["history"] else None) for leg in legs]
+        history.append(None if any(p is None for p in parts)
+                       else float(sum(p for p in parts if p is not None)))
     optimum = float(sum(leg["optimum"] for leg in legs))
     grid_length = float(doc["grid_length"])
     gap = grid_length / optimum - 1.0 if optimum > 0 else 0.0
@@ -276,7 +281,8 @@ class ValueSummary:
     runs: int
     failed: int
     reached_optimum: int
-    median_final_gap: float | None
+    mean_final_gap: float | None
+    worst_final_gap: float | None
     median_first_optimal_colony: float | None
     median_first_colony_gap: float | None
     median_seconds: float
@@ -295,6 +301,10 @@ def _median(xs: Sequence[float]) -> float | None:
     return float(statistics.median(xs)) if xs else None
 
 
+def _mean(xs: Sequence[float]) -> float | None:
+    return float(statistics.fmean(xs)) if xs else None
+
+
 def summarise(result: SweepResult) -> list[ValueSummary]:
     """One :class:`ValueSummary` per (variation, value), in spec order."""
     out = []
@@ -303,11 +313,12 @@ def summarise(result: SweepResult) -> list[ValueSummary]:
             runs = [r for r in result.runs if r.variation == vi and r.value == value]
             ok = [r for r in runs if not r.error]
             firsts = [f for f in (_first_optimal(r) for r in ok) if f is not None]
+            final_gaps = [r.final_gap for r in ok if r.final_gap is not None]
             gaps0 = [r.history[0] / r.optimum - 1 for r in ok
                      if r.history and r.history[0] is not None and r.optimum]
             out.append(ValueSummary(
                 var.label, value, len(runs), len(runs) - len(ok), len(firsts),
-                _median([r.final_gap for r in ok if r.final_gap is not None]),
+                _mean(final_gaps), max(final_gaps) if final_gaps else None,
                 _median([float(f) for f in firsts]), _median(gaps0),
                 _median([r.seconds for r in runs]) or 0.0))
     return out
@@ -318,11 +329,12 @@ def write_summary_csv(summary: Sequence[ValueSummary], path: Path) -> Path:
     with open(path, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(["experiment", "value", "runs", "failed", "reached_optimum",
-                    "median_final_gap", "median_first_optimal_colony",
+                    "mean_final_gap", "worst_final_gap", "median_first_optimal_colony",
                     "median_first_colony_gap"])
         for s in summary:
             w.writerow([s.experiment, repr(s.value), s.runs, s.failed, s.reached_optimum,
-                        _num(s.median_final_gap), _num(s.median_first_optimal_colony),
+                        _num(s.mean_final_gap), _num(s.worst_final_gap),
+                        _num(s.median_first_optimal_colony),
                         _num(s.median_first_colony_gap)])
     return path
 
@@ -369,6 +381,8 @@ def write_figures(result: SweepResult, out_dir: Path, *, title: str = "") -> lis
                 curves[label] = []
                 continue
             optimum = runs[0].optimum if optimum is None else optimum
+            reached = sum(1 for r in runs if _first_optimal(r) is not None)
+            label += f"  ({reached}/{len(runs)} optimal)"
             n = max(len(r.history) for r in runs)
             columns = [[r.history[c] if c < len(r.history) else None for r in runs]
                        for c in range(n)]

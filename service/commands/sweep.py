@@ -118,10 +118,11 @@ def _pct(x: float | None, width: int, digits: int) -> str:
 
 def print_summary(summary: list[ValueSummary]) -> None:
     print(f"{'experiment':<12} {'value':>6} {'optimal':>8} {'failed':>6} {'gap(c1)':>8} "
-          f"{'1st optimal colony':>18} {'final gap':>9} {'s/run':>6}")
+          f"{'1st optimal colony':>18} {'mean gap':>9} {'worst gap':>9} {'s/run':>6}")
     for s in summary:
         first = "-" if s.median_first_optimal_colony is None else \
             f"{s.median_first_optimal_colony:.0f}"
         print(f"{s.experiment:<12} {s.value:>6g} {s.reached_optimum:>4}/{s.runs:<3} "
               f"{s.failed:>6} {_pct(s.median_first_colony_gap, 8, 1)} {first:>18} "
-              f"{_pct(s.median_final_gap, 9, 2)} {s.median_seconds:>6.2f}")
+              f"{_pct(s.mean_final_gap, 9, 2)} {_pct(s.worst_final_gap, 9, 2)} "
+              f"{s.median_seconds:>6.2f}")
