@@ -217,7 +217,7 @@ def build_grid(scene: Scene, *, world: World | None = None) -> Grid:
     rows, cols = np.nonzero(allowed)
     dst = mov[rows, cols].astype(np.int64) - 1
     fwd = rows < dst
-    ok = world.segments_free(points[rows[fwd]], points[dst[fwd]])
+    ok = world.edges_free(points, rows[fwd], dst[fwd], blocked=blocked)
     n = points.shape[0]
     key_fwd = rows[fwd] * n + dst[fwd]
     order = np.argsort(key_fwd)
