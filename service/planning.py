@@ -69,7 +69,9 @@ class PlanRequest:
         """Inverse of :meth:`to_doc`."""
         wp = doc.get("waypoints")
         pts = doc.get("points")
-        return cls(waypoints=None if wp is None else tuple(tuple(map(float, w)) for w in wp),
+        waypoints = None if wp is None else tuple(
+            (float(w[0]), float(w[1]), float(w[2])) for w in wp)
+        return cls(waypoints=waypoints,
                    points=None if pts is None else tuple(int(p) for p in pts),
                    mode=doc.get("mode", "manual"), end=doc.get("end", "free"),
                    closed=bool(doc.get("closed", False)), preset=doc.get("preset", "default"),
@@ -87,8 +89,17 @@ def solver_params(request: PlanRequest) -> aco.Params:
     if base is None:
         raise ACOError(f"unknown preset {request.preset!r}; one of {sorted(aco.PRESETS)}",
                        field="preset")
-    overrides = {("lam" if k == "lambda" else k): v for k, v in request.params.items()}
-    return replace(base, **overrides)
+    overrides: dict[str, Any] = {}
+    for key, value in request.params.items():
+        if key in ("colonies", "ants"):
+            if not isinstance(value, int | float) or not float(value).is_integer():
+                raise ACOError(f"must be a whole number, got {value!r}", field=f"params.{key}")
+            value = int(value)
+        overrides["lam" if key == "lambda" else key] = value
+    try:
+        return replace(base, **overrides)
+    except TypeError as exc:
+        raise ACOError(f"bad parameter: {exc}", field="params") from exc
 
 
 def request_targets(grid: Grid, request: PlanRequest) -> np.ndarray:
