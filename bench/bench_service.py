@@ -1,0 +1,192 @@
+"""Benchmark of the REST API over loopback (a real uvicorn started here).
+
+1. Latency: POST /plans?wait on the paper's 75-point space (grid cached, manual mode, the
+   paper's parameters, points 1 -> 50 as in Figure 8a) against the same plan in-process
+   (execute_plan with an in-memory recording; the world and grid already built). Target:
+   ratio of medians <= 1.2.
+2. Load: 16 concurrent clients for a bounded time, each looping POST /plans?wait (the same
+   plan) with a GET of the plan in between; errors counted, throughput reported.
+
+    .venv/bin/python -m bench.bench_service [--runs 15] [--seconds 20] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = json.loads((ROOT / "service" / "examples" / "paper75.json").read_text())
+BODY: dict[str, Any] = {"points": [1, 50], "mode": "manual", "preset": "paper", "seed": 1}
+
+try:
+    from bench.common import machine
+except ImportError:  # run as a script
+    sys.path.insert(0, str(ROOT))
+    from bench.common import machine
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def start_server(data: Path, port: int, workers: int) -> subprocess.Popen[bytes]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "service.cli", "serve", "--host", "127.0.0.1", "--port",
+         str(port), "--data", str(data), "--workers", str(workers), "--log-level", "warning"],
+        env=env, cwd=str(ROOT))
+    end = time.monotonic() + 60
+    while time.monotonic() < end:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
+                return proc
+        except httpx.HTTPError:
+            pass
+        if proc.poll() is not None:
+            raise SystemExit(f"the server exited with {proc.returncode}")
+        time.sleep(0.1)
+    proc.terminate()
+    raise SystemExit("the server did not start within 60 s")
+
+
+def in_process(runs: int) -> tuple[float, float]:
+    """Median seconds of the plan in-process: (with recording, without)."""
+    from geometry.grid import build_grid
+    from geometry.scene import parse_scene
+    from geometry.world import World
+    from service.planning import PlanRequest, execute_plan, run_plan
+
+    scene = parse_scene(SCENE)
+    world = World(scene)
+    grid = build_grid(scene, world=world)
+    req = PlanRequest(points=tuple(BODY["points"]), mode="manual", preset="paper", seed=1)
+    execute_plan(scene, grid, req, mcap=io.BytesIO(), world=world)  # warm-up (numba)
+    rec, plain = [], []
+    for _ in range(runs):
+        t = time.perf_counter()
+        execute_plan(scene, grid, req, mcap=io.BytesIO(), world=world)
+        rec.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        run_plan(scene, grid, req, world=world)
+        plain.append(time.perf_counter() - t)
+    return statistics.median(rec), statistics.median(plain)
+
+
+def api_latency(base: str, scene_id: str, runs: int) -> float:
+    with httpx.Client(base_url=base, timeout=120) as c:
+        for _ in range(2):  # warm both workers' caches
+            c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
+        times = []
+        for _ in range(runs):
+            t = time.perf_counter()
+            r = c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
+            times.append(time.perf_counter() - t)
+            assert r.status_code == 201 and r.json()["status"] == "done", r.text
+    return statistics.median(times)
+
+
+def load(base: str, scene_id: str, clients: int, seconds: float) -> dict[str, Any]:
+    stop = time.monotonic() + seconds
+    lock = threading.Lock()
+    lat: list[float] = []
+    errors: list[str] = []
+    requests = 0
+
+    def client() -> None:
+        nonlocal requests
+        with httpx.Client(base_url=base, timeout=300) as c:
+            while time.monotonic() < stop:
+                t = time.perf_counter()
+                try:
+                    r = c.post("/plans?wait=300", json={**BODY, "scene_id": scene_id})
+                    ok = r.status_code == 201 and r.json()["status"] == "done"
+                    g = c.get(f"/plans/{r.json()['id']}")
+                    ok = ok and g.status_code == 200
+                except (httpx.HTTPError, ValueError, KeyError) as exc:
+                    ok, r = False, None  # type: ignore[assignment]
+                    with lock:
+                        errors.append(repr(exc))
+                dt = time.perf_counter() - t
+                with lock:
+                    requests += 2
+                    if ok:
+                        lat.append(dt)
+                    elif r is not None:
+                        errors.append(f"{r.status_code} {r.text[:200]}")
+
+    t0 = time.perf_counter()
+    threads = [threading.Thread(target=client) for _ in range(clients)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    wall = time.perf_counter() - t0
+    lat.sort()
+    return {"clients": clients, "seconds": wall, "plans": len(lat), "requests": requests,
+            "errors": len(errors), "first_error": errors[0] if errors else None,
+            "plans_per_s": len(lat) / wall, "requests_per_s": requests / wall,
+            "p50": lat[len(lat) // 2] if lat else None,
+            "p95": lat[int(len(lat) * 0.95)] if lat else None}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=15)
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--clients", type=int, default=16)
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    args = ap.parse_args()
+
+    print(f"machine: {machine()}")
+    t_rec, t_plain = in_process(args.runs)
+    with tempfile.TemporaryDirectory(prefix="antpath-bench-") as d:
+        port = free_port()
+        proc = start_server(Path(d), port, args.workers)
+        try:
+            base = f"http://127.0.0.1:{port}"
+            scene = httpx.post(f"{base}/scenes", json=SCENE, timeout=60).json()
+            t_api = api_latency(base, scene["id"], args.runs)
+            stats = load(base, scene["id"], args.clients, args.seconds)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+    print("scene: paper75 (75 points, 5x5x3, connectivity paper), points 1 -> 50, "
+          "manual, preset paper (100 colonies x 40 ants), grid cached")
+    print(f"in-process execute_plan (with recording): median {t_rec * 1000:.1f} ms "
+          f"(run_plan without recording {t_plain * 1000:.1f} ms), {args.runs} runs")
+    print(f"POST /plans?wait over loopback: median {t_api * 1000:.1f} ms, {args.runs} runs, "
+          f"{args.workers} workers")
+    print(f"ratio API / in-process: {t_api / t_rec:.3f} (target <= 1.2); vs run_plan "
+          f"{t_api / t_plain:.3f}")
+    p50 = f"{stats['p50'] * 1000:.0f}" if stats["p50"] else "-"
+    p95 = f"{stats['p95'] * 1000:.0f}" if stats["p95"] else "-"
+    print(f"load: {stats['clients']} clients for {stats['seconds']:.1f} s: {stats['plans']} "
+          f"plans ({stats['plans_per_s']:.2f} plans/s, {stats['requests_per_s']:.2f} req/s), "
+          f"{stats['errors']} errors, plan+get latency p50 {p50} ms p95 {p95} ms")
+    if stats["errors"]:
+        print(f"first error: {stats['first_error']}")
+    return 1 if stats["errors"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
