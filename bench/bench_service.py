@@ -66,40 +66,53 @@ def start_server(data: Path, port: int, workers: int) -> subprocess.Popen[bytes]
     raise SystemExit("the server did not start within 60 s")
 
 
-def in_process(runs: int) -> tuple[float, float]:
-    """Median seconds of the plan in-process: (with recording, without)."""
-    from geometry.grid import build_grid
-    from geometry.scene import parse_scene
-    from geometry.world import World
-    from service.planning import PlanRequest, execute_plan, run_plan
+class InProcess:
+    """The same plan without the API: scene, world and grid built once."""
 
-    scene = parse_scene(SCENE)
-    world = World(scene)
-    grid = build_grid(scene, world=world)
-    req = PlanRequest(points=tuple(BODY["points"]), mode="manual", preset="paper", seed=1)
-    execute_plan(scene, grid, req, mcap=io.BytesIO(), world=world)  # warm-up (numba)
-    rec, plain = [], []
-    for _ in range(runs):
+    def __init__(self) -> None:
+        from geometry.grid import build_grid
+        from geometry.scene import parse_scene
+        from geometry.world import World
+        from service.planning import PlanRequest
+
+        self.scene = parse_scene(SCENE)
+        self.world = World(self.scene)
+        self.grid = build_grid(self.scene, world=self.world)
+        self.req = PlanRequest(points=tuple(BODY["points"]), mode="manual", preset="paper",
+                               seed=1)
+        self.recorded()  # warm-up (numba)
+
+    def recorded(self) -> float:
+        from service.planning import execute_plan
+
         t = time.perf_counter()
-        execute_plan(scene, grid, req, mcap=io.BytesIO(), world=world)
-        rec.append(time.perf_counter() - t)
+        execute_plan(self.scene, self.grid, self.req, mcap=io.BytesIO(), world=self.world)
+        return time.perf_counter() - t
+
+    def plain(self) -> float:
+        from service.planning import run_plan
+
         t = time.perf_counter()
-        run_plan(scene, grid, req, world=world)
-        plain.append(time.perf_counter() - t)
-    return statistics.median(rec), statistics.median(plain)
+        run_plan(self.scene, self.grid, self.req, world=self.world)
+        return time.perf_counter() - t
 
 
-def api_latency(base: str, scene_id: str, runs: int) -> float:
+def latency(base: str, scene_id: str, runs: int, local: InProcess) -> dict[str, float]:
+    """Medians of API, in-process (recorded) and run_plan, interleaved run by run so that
+    other load on the machine hits all three alike."""
+    api, rec, plain = [], [], []
     with httpx.Client(base_url=base, timeout=120) as c:
-        for _ in range(2):  # warm both workers' caches
+        for _ in range(2):
             c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
-        times = []
         for _ in range(runs):
             t = time.perf_counter()
             r = c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
-            times.append(time.perf_counter() - t)
+            api.append(time.perf_counter() - t)
             assert r.status_code == 201 and r.json()["status"] == "done", r.text
-    return statistics.median(times)
+            rec.append(local.recorded())
+            plain.append(local.plain())
+    return {"api": statistics.median(api), "recorded": statistics.median(rec),
+            "plain": statistics.median(plain)}
 
 
 def load(base: str, scene_id: str, clients: int, seconds: float) -> dict[str, Any]:
@@ -155,14 +168,15 @@ def main() -> int:
     args = ap.parse_args()
 
     print(f"machine: {machine()}")
-    t_rec, t_plain = in_process(args.runs)
+    local = InProcess()
     with tempfile.TemporaryDirectory(prefix="antpath-bench-") as d:
         port = free_port()
         proc = start_server(Path(d), port, args.workers)
         try:
             base = f"http://127.0.0.1:{port}"
             scene = httpx.post(f"{base}/scenes", json=SCENE, timeout=60).json()
-            t_api = api_latency(base, scene["id"], args.runs)
+            lat = latency(base, scene["id"], args.runs, local)
+            t_api, t_rec, t_plain = lat["api"], lat["recorded"], lat["plain"]
             stats = load(base, scene["id"], args.clients, args.seconds)
         finally:
             proc.send_signal(signal.SIGINT)
@@ -173,7 +187,8 @@ def main() -> int:
     print("scene: paper75 (75 points, 5x5x3, connectivity paper), points 1 -> 50, "
           "manual, preset paper (100 colonies x 40 ants), grid cached")
     print(f"in-process execute_plan (with recording): median {t_rec * 1000:.1f} ms "
-          f"(run_plan without recording {t_plain * 1000:.1f} ms), {args.runs} runs")
+          f"(run_plan without recording {t_plain * 1000:.1f} ms), {args.runs} runs, "
+          "interleaved with the API runs")
     print(f"POST /plans?wait over loopback: median {t_api * 1000:.1f} ms, {args.runs} runs, "
           f"{args.workers} workers")
     print(f"ratio API / in-process: {t_api / t_rec:.3f} (target <= 1.2); vs run_plan "

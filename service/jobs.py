@@ -13,6 +13,7 @@ import asyncio
 import concurrent.futures as cf
 import contextlib
 import functools
+import io
 import logging
 import multiprocessing
 import os
@@ -30,7 +31,7 @@ from geometry.grid import Grid, build_grid, load_npz, save_npz
 from geometry.scene import MeshObstacle, MeshSource, Scene, parse_scene
 from service.api_models import PlanIn, SceneIn
 from service.errors import UserError
-from service.planning import PlanRequest, execute_plan, validate_request
+from service.planning import PlanRequest, execute_plan, solver_params, validate_request
 from service.problems import from_exception, problem
 from service.store import TMP_PREFIX, PlanRow, SceneRow, Store, write_atomic
 
@@ -104,10 +105,27 @@ def _store(data_dir: str) -> Store:
     return _STORES[data_dir]
 
 
+_WARM_SCENE = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4, 2],
+               "tool": {"sphere": 0.1}, "obstacles": [{"box": {"min": [1.2, 1.2, 0],
+                                                               "max": [2.8, 2.8, 2]}}]}
+
+
 def warm_up(data_dir: str) -> int:
-    """Import everything and open the store (run once per worker at start-up)."""
+    """Open the store and run a tiny recorded plan, so that imports and JIT compilation
+    happen at start-up rather than in the first request."""
+    t0 = time.monotonic()
     _store(data_dir)
-    time.sleep(0.2)  # stay busy so that the next warm-up task starts another worker
+    try:
+        scene = parse_scene(_WARM_SCENE)
+        grid = build_grid(scene)
+        for preset in ("paper", "default"):
+            req = PlanRequest(points=(1, 32), preset=preset, seed=0,
+                              params={"colonies": 2, "ants": 2})
+            execute_plan(scene, grid, req, mcap=io.BytesIO())
+    except Exception:  # warming is best effort
+        log.exception("worker warm-up plan failed")
+    # stay busy a little, so that the next warm-up task starts another worker
+    time.sleep(max(0.0, 0.3 - (time.monotonic() - t0)))
     return os.getpid()
 
 
@@ -221,7 +239,7 @@ def plan_job(data_dir: str, plan_id: str) -> str:
         row = store.get_plan(plan_id)
         request = PlanRequest.from_doc(row.request)
         scene, grid, world = _scene_and_grid(store, row.scene_id)
-        params = validate_request(grid, request)
+        params = solver_params(request)  # run_plan validates the request itself
         observer = ProgressObserver(store, plan_id, expected_colonies(request, params.colonies))
     except Exception as exc:
         store.finish_plan(plan_id, "failed", error=from_exception(exc))
@@ -363,14 +381,20 @@ class Jobs:
             points=None if body.points is None else tuple(body.points),
             mode=body.mode, end=body.end, closed=body.closed, preset=body.preset,
             smooth=body.smooth, seed=body.seed, params=body.params.to_dict()).with_seed()
-        grid = await asyncio.to_thread(self.grid, scene_row.content_hash)
-        await asyncio.to_thread(validate_request, grid, request)
+        grid = self._grids.get(scene_row.content_hash)
+        if grid is not None and grid.n_points <= 200_000:
+            validate_request(grid, request)  # well under a millisecond: no thread hop
+        else:
+            await asyncio.to_thread(self._validate, scene_row.content_hash, request)
         plan_id = uuid.uuid4().hex
         row = self.store.add_plan(plan_id, scene_row.id, request.to_doc())
         fut = self._submit(plan_job, str(self.store.root), plan_id)
         self._futures[plan_id] = fut
         fut.add_done_callback(functools.partial(self._plan_finished, plan_id))
         return row
+
+    def _validate(self, content_hash: str, request: PlanRequest) -> None:
+        validate_request(self.grid(content_hash), request)
 
     def _build_done(self, content_hash: str) -> Any:
         def done(_fut: cf.Future[Any]) -> None:
@@ -397,8 +421,8 @@ class Jobs:
     async def wait(self, plan_id: str, timeout: float) -> PlanRow:
         fut = self._futures.get(plan_id)
         if fut is not None and timeout > 0:
-            with contextlib.suppress(TimeoutError, cf.CancelledError, Exception):
-                await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(fut)), timeout)
+            # asyncio.wait does not cancel on timeout: the plan runs on
+            await asyncio.wait({asyncio.wrap_future(fut)}, timeout=timeout)
         # the done-callback may run just after the waiter wakes: read the final state
         return self.store.get_plan(plan_id)
 

@@ -242,7 +242,8 @@ def test_bad_waypoints(client: TestClient, scene_id: str) -> None:
     assert d["index"] == 1
     d = problem(client.post("/plans", json={**base, "waypoints": [[5, 5, 5], [500, 5, 5]]}),
                 422, "waypoints[1]")
-    raw = '{"scene_id": "%s", "waypoints": [[5, 5, 5], [Infinity, 5, 5]]}' % scene_id
+    raw = json.dumps({"scene_id": scene_id, "waypoints": [[5, 5, 5], [float("inf"), 5, 5]]})
+    assert "Infinity" in raw
     problem(client.post("/plans", content=raw, headers={"content-type": "application/json"}),
             422)
     problem(client.post("/plans?wait=-1", json={**base, "points": [1, 50]}), 422, "wait")
