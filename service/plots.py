@@ -159,8 +159,8 @@ def result_targets(grid: Any, result: Mapping[str, Any]) -> list[tuple[int, NDAr
         xyz = np.asarray(result["targets"], np.float64).reshape(-1, 3)
         order = [int(i) for i in result.get("order") or range(len(xyz))]
         return [(i, xyz[i]) for i in order if 0 <= i < len(xyz)]
-    if not legs:
-        return []
+    if not legs or not all(leg.get("points") for leg in legs):
+        return []  # a failed run: no path to take the targets from
     pitch = float(np.max(np.asarray(grid.pitch)))
 
     def snap(point_number: int) -> NDArray[np.float64]:
@@ -183,6 +183,8 @@ def result_targets(grid: Any, result: Mapping[str, Any]) -> list[tuple[int, NDAr
 def _target_point_numbers(result: Mapping[str, Any]) -> dict[int, int]:
     numbers: dict[int, int] = {}
     for leg in result.get("legs") or []:
+        if not leg.get("points"):
+            continue
         numbers.setdefault(int(leg["from"]), int(leg["points"][0]))
         numbers.setdefault(int(leg["to"]), int(leg["points"][-1]))
     return numbers

@@ -531,13 +531,9 @@ def recorded_plot_document(summary: RunSummary) -> dict[str, Any]:
 
 
 def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
-    """Ddiag (and tspDdiag in auto mode) from the recorded data, via :mod:`service.plots`."""
+    """The same pictures as ``antpath plan --plot`` (3D view, Ddiag, tspDdiag), drawn from
+    the recorded data: the scene and grid are rebuilt from the file alone."""
     from service import plots
 
-    d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
-    doc = recorded_plot_document(summary)
-    files = [plots.plot_ddiag(doc, d / "ddiag.png")]
-    if doc.get("tsp_history") is not None:
-        files.append(plots.plot_tsp(doc, d / "tspddiag.png"))
-    return files
+    scene, grid, _ = rebuild(summary)
+    return plots.plot_result(scene, grid, recorded_plot_document(summary), Path(directory))

@@ -320,7 +320,9 @@ def test_cli_summary_and_plots(tmp_path, data, capsys):
 def test_plots_without_result(tmp_path, scene, grid):
     run = read_run(record(scene, grid, fail=RuntimeError("boom")))
     files = write_plots(run, tmp_path)
-    assert [f.name for f in files] == ["ddiag.png", "tspddiag.png"]
+    mode = run.request["mode"]
+    assert [f.name for f in files] == [f"space-{mode}.png", f"ddiag-{mode}.png", "tspddiag.png"]
+    assert all(f.stat().st_size > 1000 for f in files)
 
 
 def test_summary_offsets_and_crc_fields(data):
