@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import atexit
 import json
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,6 +20,7 @@ from service.openapi_dump import dumps
 SPEC = Path(__file__).resolve().parents[2] / "openapi" / "openapi.json"
 
 _DATA = Path(tempfile.mkdtemp(prefix="antpath-schemathesis-"))
+atexit.register(shutil.rmtree, _DATA, ignore_errors=True)
 APP = create_app(_DATA, workers=1, max_cells=2000, max_upload=1024 * 1024)
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 
