@@ -58,15 +58,27 @@ class LegRun:
     seconds: float
 
 
+#: Per-point record of the kernel: everything an ant reads about a candidate sits in one
+#: 32-byte slot (pheromone, the point's heuristic term, the visited stamp, its move pattern).
+HOT = np.dtype([("tau", np.float64), ("g", np.float64), ("stamp", np.int64), ("pat", np.int64)])
+
+
 @numba.njit(cache=True, nogil=True)
-def _colony(nbr: NDArray[np.int32], step: NDArray[np.float64], eta_a: NDArray[np.float64],
-            g: NDArray[np.float64], kind: int, tau: NDArray[np.float64], start: int, end: int,
-            ants: int, max_steps: int, alpha: float, beta: float, xi: float, floor: float,
+def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int32],
+            step: NDArray[np.float64], eta_a: NDArray[np.float64], g: NDArray[np.float64],
+            kind: int, tau: NDArray[np.float64], start: int, end: int, ants: int,
+            max_steps: int, alpha: float, beta: float, xi: float, floor: float,
             stamp: NDArray[np.int64], stamp0: int, rng: np.random.Generator,
             buf: NDArray[np.int64], best: NDArray[np.int64], cum: NDArray[np.float64],
             cand: NDArray[np.int64]) -> tuple[float, int, float, int, int]:  # pragma: no cover
-    """Walk one colony; return (best length, best size, sum of lengths, arrivals, moves)."""
-    width = nbr.shape[1]
+    """Walk one colony; return (best length, best size, sum of lengths, arrivals, moves).
+
+    Point ``c`` has the moves ``c + off[pat[c], k]`` of lengths ``step[pat[c], k]`` and
+    per-move heuristic term ``eta_a[pat[c], k]``, ``k < size[pat[c]]`` (see
+    :class:`aco.graph.MovePatterns`); ``tau``, ``g``, ``stamp`` and ``pat`` are per point
+    (fields of one record array). A point is visited by the current ant when its stamp
+    equals the ant's number ``stamp0 + a``.
+    """
     best_len = np.inf
     best_n = 0
     sum_len = 0.0
@@ -81,23 +93,23 @@ def _colony(nbr: NDArray[np.int32], step: NDArray[np.float64], eta_a: NDArray[np
         length = 0.0
         ok = False
         while n <= max_steps:
+            p = pat[c]
+            gc = g[c]
             m = 0
             total = 0.0
             hit = -1
-            for k in range(width):
-                j = nbr[c, k]
-                if j < 0:
-                    break
+            for k in range(size[p]):
+                j = c + off[p, k]
                 if j == end:
                     hit = k
                     break
                 if stamp[j] == s:
                     continue
                 if kind == 0:
-                    eta = eta_a[c, k] + g[j]
+                    eta = eta_a[p, k] + g[j]
                 else:
-                    d = eta_a[c, k]
-                    eta = d / (2.0 * d + g[j] - g[c])
+                    d = eta_a[p, k]
+                    eta = d / (2.0 * d + g[j] - gc)
                 t = tau[j] if alpha == 1.0 else tau[j] ** alpha
                 w = t * (eta if beta == 1.0 else eta ** beta)
                 if w > 0.0:
@@ -111,8 +123,8 @@ def _colony(nbr: NDArray[np.int32], step: NDArray[np.float64], eta_a: NDArray[np
                 break
             else:
                 k = cand[roulette_index(cum, m, rng.random())]
-            j = nbr[c, k]
-            length += step[c, k]
+            j = c + off[p, k]
+            length += step[p, k]
             tau[j] = (1.0 - xi) * tau[j] + xi * floor
             stamp[j] = s
             buf[n] = j
@@ -134,15 +146,20 @@ def _colony(nbr: NDArray[np.int32], step: NDArray[np.float64], eta_a: NDArray[np
 
 def _heuristic(graph: MoveGraph, end: int, params: Params,
                field: CostToGo | None) -> tuple[int, NDArray[np.float64], NDArray[np.float64]]:
-    """Heuristic tables ``(kind, eta_a (N, D), g (N,))`` the kernel combines per move."""
+    """Heuristic tables ``(kind, eta_a (P, D), g (N,))`` the kernel combines per move.
+
+    ``eta_a`` is per move pattern (rows of ``graph.patterns``); kind 0 (the paper):
+    ``eta = eta_a + g``, kind 1 (field): ``eta = d / (2 d + g[j] - g[c])`` with ``d = eta_a``.
+    """
+    pats = graph.patterns
     if params.heuristic == "field":
         if field is None:
             raise ValueError("the field heuristic needs the cost-to-go of the leg's end")
-        return 1, graph.step, field.h
+        return 1, pats.step, field.h
     # Equations (6)-(8): Q = U^w1 + V^w2 * S^w3, U = 1/d(current, candidate) per move,
     # V = 1/d(candidate, end) and S per candidate point.
     with np.errstate(divide="ignore"):
-        u = np.where(np.isfinite(graph.step), graph.step ** -params.w1, 0.0)
+        u = np.where(np.isfinite(pats.step), pats.step ** -params.w1, 0.0)
         d_end = np.linalg.norm(graph.points - graph.points[end], axis=1)
         v = np.where(d_end > 0, d_end, np.inf) ** -params.w2
     g = v * np.where(graph.S > 0, graph.S ** params.w3, 0.0)
@@ -186,10 +203,15 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     p = params
     free = graph.free
     max_steps = int(p.max_steps) if p.max_steps is not None else max(int(free.sum()), 1)
-    tau = np.where(free, p.tau0, p.tau_obstacle).astype(np.float64)
     kind, eta_a, g = _heuristic(graph, end, p, field)
+    pats = graph.patterns
+    hot = np.empty(n, HOT)
+    hot["tau"] = np.where(free, p.tau0, p.tau_obstacle)
+    hot["g"] = g
+    hot["stamp"] = 0
+    hot["pat"] = pats.pat
+    tau, stamp = hot["tau"], hot["stamp"]
     floor = float(p.tau_min) if p.tau_min is not None else 0.0
-    stamp = np.zeros(n, np.int64)
     buf = np.empty(max_steps + 1, np.int64)
     best = np.empty(max_steps + 1, np.int64)
     width = graph.nbr.shape[1]
@@ -204,7 +226,8 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     moves_total = 0
     for colony in range(p.colonies):
         best_len, best_n, sum_len, arrived, moves = _colony(
-            graph.nbr, graph.step, eta_a, g, kind, tau, start, end, p.ants, max_steps,
+            hot["pat"], pats.size, pats.off, pats.step, eta_a, hot["g"], kind, tau, start, end,
+            p.ants, max_steps,
             float(p.alpha), float(p.beta), float(p.xi), floor, stamp, 1 + colony * p.ants,
             rng, buf, best, cum, cand)
         moves_total += moves

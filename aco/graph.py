@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numba
@@ -13,7 +14,7 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from geometry.grid import Grid
 
-__all__ = ["MoveGraph", "move_graph", "path_length"]
+__all__ = ["MoveGraph", "MovePatterns", "move_graph", "path_length"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +53,48 @@ class MoveGraph:
     def n_points(self) -> int:
         """Number of movement points ``N``."""
         return int(self.points.shape[0])
+
+    @cached_property
+    def patterns(self) -> MovePatterns:
+        """The rows of ``(nbr, step)`` as shared move patterns (built on first use)."""
+        return move_patterns(self.nbr, self.step)
+
+
+@dataclass(frozen=True, eq=False)
+class MovePatterns:
+    """The move rows of a :class:`MoveGraph`, deduplicated.
+
+    Point ``i`` has the moves ``i + off[pat[i], k]`` of lengths ``step[pat[i], k]`` for
+    ``k < size[pat[i]]``, in the order of ``nbr[i]`` (bit-identical to ``nbr[i]``, ``step[i]``).
+
+    On a lattice almost every row is one of a few dozen patterns (interior, faces, edges,
+    obstacle surfaces), so the ant kernel reads a small table that stays in cache instead of
+    a full row of neighbours and lengths per step.
+
+    Attributes
+    ----------
+    pat : (N,) int32
+        Pattern of each point.
+    size : (P,) int32
+        Number of moves of each pattern.
+    off : (P, D) int32
+        Target minus source of each move (0 on padding).
+    step : (P, D) float64
+        Length of each move (``inf`` on padding).
+    rep : (P,) int64
+        A point with that pattern.
+    """
+
+    pat: NDArray[np.int32]
+    size: NDArray[np.int32]
+    off: NDArray[np.int32]
+    step: NDArray[np.float64]
+    rep: NDArray[np.int64]
+
+    @property
+    def n_patterns(self) -> int:
+        """Number of distinct patterns ``P``."""
+        return int(self.size.shape[0])
 
 
 def move_graph(grid: Grid) -> MoveGraph:
@@ -125,6 +168,59 @@ def _compact(mov: NDArray[np.int32], allowed: NDArray[np.bool_], free: NDArray[n
                 data[indptr[i] + m] = d
                 m += 1
     return nbr, step, indices, data
+
+
+def move_patterns(nbr: NDArray[np.int32], step: NDArray[np.float64]) -> MovePatterns:
+    """Deduplicate the rows of ``(nbr - i, step)`` exactly (see :class:`MovePatterns`)."""
+    n, w = nbr.shape
+    bits = step.view(np.int64)
+    _, first, inv = np.unique(_row_hash(nbr, bits), return_index=True, return_inverse=True)
+    rep: NDArray[np.int64] = first.astype(np.int64)
+    pat: NDArray[np.int32] = inv.reshape(n).astype(np.int32)
+    if not _rows_match(nbr, bits, rep, pat):  # a 64-bit hash collision: sort the rows
+        key = np.concatenate([np.where(nbr >= 0, nbr - np.arange(n)[:, None], 0), bits], 1)
+        _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
+        rep = first.astype(np.int64)
+        pat = inv.reshape(n).astype(np.int32)
+    rows = nbr[rep]
+    size = (rows >= 0).sum(axis=1).astype(np.int32)
+    off = np.where(rows >= 0, rows - rep[:, None], 0).astype(np.int32)
+    return MovePatterns(pat, size, off, np.ascontiguousarray(step[rep]), rep)
+
+
+@numba.njit(cache=True)
+def _row_hash(nbr: NDArray[np.int32], bits: NDArray[np.int64]
+              ) -> NDArray[np.uint64]:  # pragma: no cover
+    """64-bit hash of each row ``(nbr - i (0 on padding), bits of step)``."""
+    n, w = nbr.shape
+    out = np.empty(n, np.uint64)
+    prime = np.uint64(1099511628211)
+    s29 = np.uint64(29)
+    for i in range(n):
+        h = np.uint64(14695981039346656037)
+        for k in range(w):
+            j = nbr[i, k]
+            h = (h ^ np.uint64(j - i if j >= 0 else 0)) * prime
+            h ^= h >> s29
+            h = (h ^ np.uint64(bits[i, k])) * prime
+            h ^= h >> s29
+        out[i] = h
+    return out
+
+
+@numba.njit(cache=True)
+def _rows_match(nbr: NDArray[np.int32], bits: NDArray[np.int64], rep: NDArray[np.int64],
+                inv: NDArray[np.int32]) -> bool:  # pragma: no cover
+    """Every row equals the representative row of its hash."""
+    n, w = nbr.shape
+    for i in range(n):
+        r = rep[inv[i]]
+        for k in range(w):
+            a = nbr[i, k]
+            b = nbr[r, k]
+            if (a >= 0) != (b >= 0) or (a >= 0 and a - i != b - r) or bits[i, k] != bits[r, k]:
+                return False
+    return True
 
 
 def path_length(points: NDArray[np.float64], path: NDArray[np.integer]) -> float:
