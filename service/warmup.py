@@ -1,0 +1,51 @@
+"""Compile and cache the numba kernels once, at install time (``make`` runs this).
+
+A fresh process otherwise spends tens of seconds compiling on its first plan. The kernels are
+cached next to their modules (numba ``cache=True``), so later processes load them in well
+under a second.
+"""
+
+from __future__ import annotations
+
+import io
+import time
+
+import numpy as np
+import trimesh
+
+from geometry.grid import build_grid
+from geometry.scene import MeshSource, parse_scene
+from service.planning import PlanRequest, run_plan
+
+
+def _mesh_source(_: object, __: str) -> MeshSource:
+    buf = io.BytesIO()
+    trimesh.creation.icosphere(subdivisions=1, radius=0.15).export(buf, file_type="stl")
+    return MeshSource(name="warmup.stl", data=buf.getvalue(), file_type="stl")
+
+
+def main() -> None:
+    t0 = time.perf_counter()
+    for tool in ({"sphere": 0.04}, {"box": [0.04, 0.04, 0.04]}):
+        for connectivity in ("26", "paper"):
+            doc = {"workspace": {"min": [0, 0, 0], "max": [1, 1, 0.6]}, "cells": [8, 8, 4],
+                   "tool": tool, "connectivity": connectivity,
+                   "obstacles": [{"mesh": "warmup.stl", "position": [0.5, 0.5, 0.3]},
+                                 {"box": {"min": [0.1, 0.6, 0], "max": [0.3, 0.8, 0.6]}},
+                                 {"sphere": {"center": [0.8, 0.2, 0.3], "radius": 0.1}},
+                                 {"cylinder": {"center": [0.2, 0.2, 0.3], "radius": 0.05,
+                                               "height": 0.6}},
+                                 {"points": [3]}]}
+            scene = parse_scene(doc, load_mesh=_mesh_source)
+            grid = build_grid(scene)
+            targets = tuple(int(i) + 1 for i in np.flatnonzero(grid.obs)[[0, -1, 5]])
+            for preset in ("paper", "default"):
+                for mode in ("manual", "auto"):
+                    request = PlanRequest(points=targets, mode=mode, preset=preset, seed=0,
+                                          params={"colonies": 3, "ants": 4})
+                    run_plan(scene, grid, request)
+    print(f"antpath: numba kernels compiled and cached in {time.perf_counter() - t0:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
