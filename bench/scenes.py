@@ -52,7 +52,7 @@ def khi_path(name: str) -> Path | None:
     return None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _hull_stl(seed: int, n_points: int) -> bytes:
     """A random convex hull: points on a random ellipsoid, all of them hull vertices."""
     rng = np.random.default_rng(seed)

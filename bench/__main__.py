@@ -1,0 +1,202 @@
+"""``python -m bench``: run every benchmark and regenerate docs/benchmarks.md whole.
+
+Options: ``--quick`` (a short smoke run: small grids, 1-2 runs, written to docs/ only with
+``--out``), ``--only NAME`` (one of world, aco, ompl, service, scaling; repeatable; the file
+then holds only those sections), ``--runs N`` (default 5), ``--out PATH``.
+Benchmarks are not tests: nothing here fails; a missing part is reported in the file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import subprocess
+import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from bench.common import Section, machine, mark, table  # noqa: E402
+
+NAMES = ("world", "aco", "ompl", "service", "scaling")
+
+
+def service_section(quick: bool, runs: int) -> Section:
+    """Call bench/bench_service.py (the service engineer's) when it exists."""
+    sec = Section("service", "Service latency and throughput")
+    path = ROOT / "bench" / "bench_service.py"
+    if not path.exists():
+        sec.add("bench/bench_service.py is not there yet (hook: `run(quick, runs) -> str` or "
+                "its `main()` output is embedded here).")
+        sec.target("service latency / throughput", None, "bench_service.py missing")
+        return sec
+    mod = importlib.import_module("bench.bench_service")
+    if hasattr(mod, "run"):
+        text = str(mod.run(quick=quick, runs=runs))
+        sec.add(text)
+        return sec
+    args = ["--runs", str(max(runs, 5) if quick else 15), "--seconds", "5" if quick else "20"]
+    t = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "bench.bench_service", *args], cwd=ROOT,
+                         capture_output=True, text=True, check=False, timeout=600)
+    lines = [ln for ln in out.stdout.splitlines() if not ln.startswith("machine:")]
+    sec.add(f"`python -m bench.bench_service {' '.join(args)}` (the service engineer's "
+            f"benchmark; {time.perf_counter() - t:.0f} s; exit {out.returncode}). Its output:")
+    sec.add("```\n" + "\n".join(lines or [out.stderr[-2000:]]) + "\n```")
+    ratio_line = next((ln for ln in lines if ln.startswith("ratio API / in-process")), None)
+    if ratio_line:
+        try:
+            r = float(ratio_line.split(":", 1)[1].split()[0])
+            sec.target("API latency / in-process <= 1.2 (the service's own target)", r <= 1.2,
+                       f"{r:.3f}")
+        except (ValueError, IndexError):
+            pass
+    errs = next((ln for ln in lines if ln.startswith("load:")), None)
+    if errs:
+        sec.target("load test without errors", " 0 errors" in errs, errs.split(":", 1)[1])
+    return sec
+
+
+def scaling_section(world_results: list[dict[str, Any]] | None,
+                    aco_extra: dict[str, Any] | None) -> Section:
+    from bench.bench_aco import waypoint_rows
+    from bench.bench_world import scaling_rows
+
+    sec = Section("scaling", "Scaling")
+    if world_results:
+        rows, k = scaling_rows(world_results)
+        sec.add("### Grid size (workcell, pre-processing)\n\nSame scene, finer grids. Exponent: "
+                "least-squares slope of log(value) on log(points).\n\n" +
+                table(["grid", "points", "runs", "occ+edges+safety", "total (with World)",
+                       "peak MiB above baseline", "trimesh voxelize+fill",
+                       "ours / trimesh"], rows) +
+                f"\n\nFitted growth exponent vs points: time **{k['time']:.2f}**, memory "
+                f"**{k['memory']:.2f}** (1.0 = linear).")
+    else:
+        sec.add("Grid scaling: the `world` part did not run.")
+    if aco_extra and aco_extra.get("waypoints"):
+        rows, k = waypoint_rows(aco_extra["waypoints"])
+        sec.add("### Waypoints (workcell 50^3, default preset, auto mode)\n\nMedian plan time "
+                "over the seeds; anchor the exact preset; peak = tracemalloc peak of one plan "
+                "(Python/numpy allocations).\n\n" +
+                table(["waypoints", "default preset", "exact preset", "ratio",
+                       "peak MiB (tracemalloc)"], rows) +
+                f"\n\nFitted growth exponent vs waypoints: default **{k['time']:.2f}**, exact "
+                f"**{k['exact']:.2f}**, memory **{k['memory']:.2f}**.")
+    return sec
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short smoke run")
+    ap.add_argument("--only", action="append", choices=NAMES, help="run only this part")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--out", type=Path, default=None,
+                    help="markdown file (default docs/benchmarks.md; --quick: "
+                    "/tmp/antpath-benchmarks-quick.md)")
+    a = ap.parse_args(argv)
+    only = set(a.only or NAMES)
+    runs = min(a.runs, 2) if a.quick else max(a.runs, 5)
+    docs = ROOT / "docs"
+    out = a.out or (Path("/tmp/antpath-benchmarks-quick.md") if a.quick
+                    else docs / "benchmarks.md")
+    ompl_dir = out.parent if a.quick else docs
+    t0 = time.perf_counter()
+    sections: list[Section] = []
+    world_results: list[dict[str, Any]] | None = None
+    aco_extra: dict[str, Any] | None = None
+
+    def attempt(name: str, fn: Any) -> Any:
+        print(f"[bench] {name} ...", flush=True)
+        t = time.perf_counter()
+        try:
+            value = fn()
+        except Exception:  # noqa: BLE001 - a benchmark that breaks is reported, never fatal
+            sec = Section(name, f"{name} (failed)")
+            sec.add("```\n" + traceback.format_exc()[-3000:] + "\n```")
+            sec.target(f"{name} benchmark ran", False, "exception, see above")
+            sections.append(sec)
+            value = None
+        print(f"[bench] {name} done in {time.perf_counter() - t:.0f} s", flush=True)
+        return value
+
+    if "world" in only or "scaling" in only:
+        from bench import bench_world
+
+        v = attempt("world", lambda: bench_world.run(quick=a.quick, runs=runs))
+        if v:
+            if "world" in only:
+                sections.append(v[0])
+            world_results = v[1]
+    if "aco" in only or "scaling" in only:
+        from bench import bench_aco
+
+        v = attempt("aco", lambda: bench_aco.run(quick=a.quick, runs=runs))
+        if v:
+            if "aco" in only:
+                sections.append(v[0])
+            aco_extra = v[1]
+    if "ompl" in only:
+        from bench import bench_ompl
+
+        v = attempt("ompl", lambda: bench_ompl.run(quick=a.quick, runs=runs, docs=ompl_dir))
+        if v:
+            sections.append(v)
+    if "service" in only:
+        v = attempt("service", lambda: service_section(a.quick, runs))
+        if v:
+            sections.append(v)
+    if "scaling" in only:
+        v = attempt("scaling", lambda: scaling_section(world_results, aco_extra))
+        if v:
+            sections.append(v)
+    total = time.perf_counter() - t0
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(render(sections, total, a, runs))
+    print(f"[bench] wrote {out} in {total:.0f} s", flush=True)
+    return 0
+
+
+def render(sections: list[Section], total: float, a: argparse.Namespace, runs: int) -> str:
+    cmd = "python -m bench" + (" --quick" if a.quick else "") + "".join(
+        f" --only {n}" for n in (a.only or []))
+    head = [
+        "# Benchmarks",
+        "",
+        "Generated whole by `" + cmd + "` (`make bench`); do not edit by hand. Every figure "
+        "below comes from that one run.",
+        "",
+        f"Machine: {machine()}",
+        "",
+        f"Run: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, {total / 60:.1f} min in all; figures are "
+        f"medians of {runs} runs (seeds 0..{runs - 1}) unless a table says otherwise, each "
+        "beside its anchor measured in the same run, with the ratio. The machine is shared "
+        "(other test suites may run at the same time): single timings are noisy, the medians "
+        "less so. Benchmarks are not tests: nothing here fails CI.",
+        "",
+    ]
+    tg = ["## Targets", "", "| target | status | measured |", "|---|---|---|"]
+    for s in sections:
+        for what, met, fig in s.targets:
+            tg.append(f"| {what} | {mark(met) if 'record' not in what else 'reported'} | "
+                      f"{fig} |")
+    body = [s.markdown() for s in sections]
+    tail = ["## Files", "",
+            "* `docs/ompl-benchmark.log` (workcell query) and "
+            "`docs/ompl-benchmark-paper-like.log`: the OMPL-comparable runs in OMPL's benchmark "
+            "log format; `ompl_benchmark_statistics.py docs/ompl-benchmark.log -d b.db` makes a "
+            "database Planner Arena (plannerarena.org) loads, antpath appearing as the planner "
+            "`antpath_default` next to OMPL's.",
+            "* Scenes: `bench/scenes.py` (deterministic). Parts: `bench/bench_world.py`, "
+            "`bench/bench_aco.py`, `bench/bench_ompl.py`, `bench/bench_service.py`; each also "
+            "runs alone (`python -m bench.bench_world` etc.).", ""]
+    return "\n".join(head + tg + [""] + body + tail)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
