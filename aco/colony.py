@@ -58,35 +58,30 @@ class LegRun:
     seconds: float
 
 
-#: Per-point record of the kernel: everything an ant reads about a candidate sits in one
-#: 32-byte slot (pheromone, the point's heuristic term, the visited stamp, its move pattern).
-HOT = np.dtype([("tau", np.float64), ("g", np.float64), ("stamp", np.int64), ("pat", np.int64)])
-
-
 @numba.njit(cache=True, nogil=True)
-def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int32],
-            step: NDArray[np.float64], eta_a: NDArray[np.float64], g: NDArray[np.float64],
-            kind: int, tau: NDArray[np.float64], start: int, end: int, ants: int,
-            max_steps: int, alpha: float, beta: float, xi: float, floor: float,
-            stamp: NDArray[np.int64], stamp0: int, rng: np.random.Generator,
-            buf: NDArray[np.int64], best: NDArray[np.int64], cum: NDArray[np.float64],
+def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int32],
+            step: NDArray[np.float64], eta_a: NDArray[np.float64], hot: NDArray[np.float64],
+            kind: int, start: int, end: int, ants: int, max_steps: int, alpha: float,
+            beta: float, xi: float, floor: float, seen: NDArray[np.uint8],
+            rng: np.random.Generator, buf: NDArray[np.int64], best: NDArray[np.int64],
+            cum: NDArray[np.float64],
             cand: NDArray[np.int64]) -> tuple[float, int, float, int, int]:  # pragma: no cover
     """Walk one colony; return (best length, best size, sum of lengths, arrivals, moves).
 
     Point ``c`` has the moves ``c + off[pat[c], k]`` of lengths ``step[pat[c], k]`` and
     per-move heuristic term ``eta_a[pat[c], k]``, ``k < size[pat[c]]`` (see
-    :class:`aco.graph.MovePatterns`); ``tau``, ``g``, ``stamp`` and ``pat`` are per point
-    (fields of one record array). A point is visited by the current ant when its stamp
-    equals the ant's number ``stamp0 + a``.
+    :class:`aco.graph.MovePatterns`). ``hot[i] = (tau_i, g_i)``: the pheromone and the
+    per-point heuristic term side by side, so a candidate costs one 16-byte slot. ``seen``
+    marks the points of the current ant's path (cleared along that path when the ant is
+    done, so it is all 0 between ants).
     """
     best_len = np.inf
     best_n = 0
     sum_len = 0.0
     arrived = 0
     moves = 0
-    for a in range(ants):
-        s = stamp0 + a
-        stamp[start] = s
+    for _ in range(ants):
+        seen[start] = 1
         buf[0] = start
         n = 1
         c = start
@@ -94,7 +89,7 @@ def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int
         ok = False
         while n <= max_steps:
             p = pat[c]
-            gc = g[c]
+            gc = hot[c, 1]
             m = 0
             total = 0.0
             hit = -1
@@ -103,20 +98,20 @@ def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int
                 if j == end:
                     hit = k
                     break
-                if stamp[j] == s:
-                    continue
                 if kind == 0:
-                    eta = eta_a[p, k] + g[j]
+                    eta = eta_a[p, k] + hot[j, 1]
                 else:
                     d = eta_a[p, k]
-                    eta = d / (2.0 * d + g[j] - gc)
-                t = tau[j] if alpha == 1.0 else tau[j] ** alpha
+                    eta = d / (2.0 * d + hot[j, 1] - gc)
+                t = hot[j, 0] if alpha == 1.0 else hot[j, 0] ** alpha
                 w = t * (eta if beta == 1.0 else eta ** beta)
-                if w > 0.0:
-                    total += w
-                    cum[m] = total
-                    cand[m] = k
-                    m += 1
+                # Branch-free: a visited or weightless candidate adds 0.0 to the running sum
+                # (exact) and its slot is overwritten by the next one.
+                keep = (w > 0.0) & (seen[j] == 0)
+                total += w if keep else 0.0
+                cum[m] = total
+                cand[m] = k
+                m += keep
             if hit >= 0:
                 k = hit
             elif m == 0:
@@ -125,8 +120,8 @@ def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int
                 k = cand[roulette_index(cum, m, rng.random())]
             j = c + off[p, k]
             length += step[p, k]
-            tau[j] = (1.0 - xi) * tau[j] + xi * floor
-            stamp[j] = s
+            hot[j, 0] = (1.0 - xi) * hot[j, 0] + xi * floor
+            seen[j] = 1
             buf[n] = j
             n += 1
             moves += 1
@@ -134,6 +129,8 @@ def _colony(pat: NDArray[np.int64], size: NDArray[np.int32], off: NDArray[np.int
             if j == end:
                 ok = True
                 break
+        for i in range(n):
+            seen[buf[i]] = 0
         if ok:
             arrived += 1
             sum_len += length
@@ -205,12 +202,11 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     max_steps = int(p.max_steps) if p.max_steps is not None else max(int(free.sum()), 1)
     kind, eta_a, g = _heuristic(graph, end, p, field)
     pats = graph.patterns
-    hot = np.empty(n, HOT)
-    hot["tau"] = np.where(free, p.tau0, p.tau_obstacle)
-    hot["g"] = g
-    hot["stamp"] = 0
-    hot["pat"] = pats.pat
-    tau, stamp = hot["tau"], hot["stamp"]
+    hot = np.empty((n, 2), np.float64)  # (tau, g) per point
+    hot[:, 0] = np.where(free, p.tau0, p.tau_obstacle)
+    hot[:, 1] = g
+    tau = hot[:, 0]
+    seen = np.zeros(n, np.uint8)
     floor = float(p.tau_min) if p.tau_min is not None else 0.0
     buf = np.empty(max_steps + 1, np.int64)
     best = np.empty(max_steps + 1, np.int64)
@@ -226,10 +222,9 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     moves_total = 0
     for colony in range(p.colonies):
         best_len, best_n, sum_len, arrived, moves = _colony(
-            hot["pat"], pats.size, pats.off, pats.step, eta_a, hot["g"], kind, tau, start, end,
-            p.ants, max_steps,
-            float(p.alpha), float(p.beta), float(p.xi), floor, stamp, 1 + colony * p.ants,
-            rng, buf, best, cum, cand)
+            pats.pat, pats.size, pats.off, pats.step, eta_a, hot, kind, start, end, p.ants,
+            max_steps, float(p.alpha), float(p.beta), float(p.xi), floor, seen, rng, buf,
+            best, cum, cand)
         moves_total += moves
         colony_best = best[:best_n].copy() if arrived else None
         history[colony] = best_len
