@@ -59,6 +59,62 @@ class LegRun:
 
 
 @numba.njit(cache=True, nogil=True)
+def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
+                 eta_a: NDArray[np.float64], hot: NDArray[np.float64], seen: NDArray[np.uint8],
+                 cum: NDArray[np.float64],
+                 cand: NDArray[np.int64]) -> tuple[int, int]:  # pragma: no cover
+    """The wheel of point ``c`` for the paper's weights ``tau (U + V S)`` (``alpha = beta = 1``).
+
+    Fills ``cum[:m]`` (running sums) and ``cand[:m]`` (move columns) with the unvisited
+    candidates of positive weight, in move order; returns ``(m, hit)`` with ``hit`` the
+    column of the move to ``end`` (taken at once) or -1.
+    """
+    m = 0
+    total = 0.0
+    for k in range(size[p]):
+        j = c + off[p, k]
+        if j == end:
+            return m, k
+        w = hot[j, 0] * (eta_a[p, k] + hot[j, 1])
+        # Branch-free: a visited or weightless candidate adds 0.0 to the running sum (exact)
+        # and its slot is overwritten by the next one.
+        keep = (w > 0.0) & (seen[j] == 0)
+        total += w if keep else 0.0
+        cum[m] = total
+        cand[m] = k
+        m += keep
+    return m, -1
+
+
+@numba.njit(cache=True, nogil=True)
+def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
+           eta_a: NDArray[np.float64], hot: NDArray[np.float64], seen: NDArray[np.uint8],
+           cum: NDArray[np.float64], cand: NDArray[np.int64], kind: int, alpha: float,
+           beta: float) -> tuple[int, int]:  # pragma: no cover
+    """:func:`_weigh_paper` for any ``alpha``, ``beta`` and heuristic kind."""
+    gc = hot[c, 1]
+    m = 0
+    total = 0.0
+    for k in range(size[p]):
+        j = c + off[p, k]
+        if j == end:
+            return m, k
+        if kind == 0:
+            eta = eta_a[p, k] + hot[j, 1]
+        else:
+            d = eta_a[p, k]
+            eta = d / (2.0 * d + hot[j, 1] - gc)
+        t = hot[j, 0] if alpha == 1.0 else hot[j, 0] ** alpha
+        w = t * (eta if beta == 1.0 else eta ** beta)
+        keep = (w > 0.0) & (seen[j] == 0)
+        total += w if keep else 0.0
+        cum[m] = total
+        cand[m] = k
+        m += keep
+    return m, -1
+
+
+@numba.njit(cache=True, nogil=True)
 def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int32],
             step: NDArray[np.float64], eta_a: NDArray[np.float64], hot: NDArray[np.float64],
             kind: int, start: int, end: int, ants: int, max_steps: int, alpha: float,
@@ -75,6 +131,7 @@ def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int
     marks the points of the current ant's path (cleared along that path when the ant is
     done, so it is all 0 between ants).
     """
+    paper = kind == 0 and alpha == 1.0 and beta == 1.0
     best_len = np.inf
     best_n = 0
     sum_len = 0.0
@@ -89,29 +146,11 @@ def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int
         ok = False
         while n <= max_steps:
             p = pat[c]
-            gc = hot[c, 1]
-            m = 0
-            total = 0.0
-            hit = -1
-            for k in range(size[p]):
-                j = c + off[p, k]
-                if j == end:
-                    hit = k
-                    break
-                if kind == 0:
-                    eta = eta_a[p, k] + hot[j, 1]
-                else:
-                    d = eta_a[p, k]
-                    eta = d / (2.0 * d + hot[j, 1] - gc)
-                t = hot[j, 0] if alpha == 1.0 else hot[j, 0] ** alpha
-                w = t * (eta if beta == 1.0 else eta ** beta)
-                # Branch-free: a visited or weightless candidate adds 0.0 to the running sum
-                # (exact) and its slot is overwritten by the next one.
-                keep = (w > 0.0) & (seen[j] == 0)
-                total += w if keep else 0.0
-                cum[m] = total
-                cand[m] = k
-                m += keep
+            if paper:
+                m, hit = _weigh_paper(c, p, end, size, off, eta_a, hot, seen, cum, cand)
+            else:
+                m, hit = _weigh(c, p, end, size, off, eta_a, hot, seen, cum, cand, kind,
+                                alpha, beta)
             if hit >= 0:
                 k = hit
             elif m == 0:
