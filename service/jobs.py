@@ -33,7 +33,15 @@ from service.api_models import PlanIn, SceneIn
 from service.errors import UserError
 from service.planning import PlanRequest, execute_plan, solver_params, validate_request
 from service.problems import from_exception, problem
-from service.store import TMP_PREFIX, PlanRow, SceneRow, Store, write_atomic
+from service.store import (
+    CANCEL_SHUTDOWN,
+    SERVER_RESTARTED,
+    TMP_PREFIX,
+    PlanRow,
+    SceneRow,
+    Store,
+    write_atomic,
+)
 
 log = logging.getLogger("antpath.jobs")
 
@@ -246,7 +254,9 @@ def plan_job(data_dir: str, plan_id: str) -> str:
         return "failed"
     final = store.run_path(plan_id)
     tmp = final.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{final.name}")
-    status, result, error = "failed", None, None
+    status: str = "failed"
+    result: dict[str, Any] | None = None
+    error: dict[str, Any] | None = None
     try:
         with open(tmp, "wb") as f:
             try:
@@ -255,9 +265,11 @@ def plan_job(data_dir: str, plan_id: str) -> str:
                 status = "done"
             except Cancelled:
                 status = "cancelled"
+                if store.cancel_reason(plan_id) == CANCEL_SHUTDOWN:
+                    status, error = "failed", dict(SERVER_RESTARTED)
             except Exception as exc:
                 error = from_exception(exc)
-                if error["status"] >= 500:
+                if int(error["status"]) >= 500:
                     log.exception("plan %s failed", plan_id)
                     error = problem(500, f"the plan failed: {exc}", slug="plan-failed",
                                     title="Plan failed")
@@ -292,6 +304,7 @@ class Jobs:
         self._futures: dict[str, cf.Future[Any]] = {}
         self._builds: dict[str, cf.Future[Any]] = {}
         self._grids = _LRU(8)
+        self._closing = False
 
     # -------------------------------------------------------------- pool
 
@@ -315,13 +328,29 @@ class Jobs:
         futs = [self._submit(warm_up, str(self.store.root)) for _ in range(self.workers)]
         return [f.result() for f in futs]
 
-    def shutdown(self) -> None:
+    def shutdown(self, timeout: float = 10.0) -> None:
+        """Stop: queued plans and running ones (at their next colony) end as failed
+        ("server restarted"); workers still busy after ``timeout`` seconds are killed."""
+        self._closing = True
         with self._pool_lock:
             pool, self._pool = self._pool, None
-        if pool is not None:
-            for fut in list(self._futures.values()):
-                fut.cancel()
-            pool.shutdown(wait=True, cancel_futures=True)
+        if pool is None:
+            return
+        for plan_id, fut in list(self._futures.items()):
+            with contextlib.suppress(Exception):
+                self.store.request_cancel(plan_id, reason=CANCEL_SHUTDOWN)
+            fut.cancel()
+        procs = list(getattr(pool, "_processes", {}).values())
+        stopper = threading.Thread(target=pool.shutdown,
+                                   kwargs={"wait": True, "cancel_futures": True}, daemon=True)
+        stopper.start()
+        stopper.join(timeout)
+        if stopper.is_alive():  # e.g. a long grid build: no way to stop it politely
+            for proc in procs:
+                with contextlib.suppress(Exception):
+                    proc.kill()
+            stopper.join(5)
+        self.store.recover()
 
     @property
     def alive(self) -> int:
@@ -405,7 +434,10 @@ class Jobs:
     def _plan_finished(self, plan_id: str, fut: cf.Future[Any]) -> None:
         self._futures.pop(plan_id, None)
         if fut.cancelled():
-            self.store.finish_plan(plan_id, "cancelled")
+            if self._closing:
+                self.store.finish_plan(plan_id, "failed", error=dict(SERVER_RESTARTED))
+            else:
+                self.store.finish_plan(plan_id, "cancelled")
             return
         exc = fut.exception()
         if exc is not None:

@@ -33,6 +33,11 @@ DB_NAME = "antpath.sqlite3"
 TMP_PREFIX = ".tmp-"
 FINAL_STATUSES = ("done", "failed", "cancelled")
 LIVE_STATUSES = ("queued", "running")
+CANCEL_USER = 1  # plans.cancel: DELETE /plans/{id}
+CANCEL_SHUTDOWN = 2  # plans.cancel: the server is stopping
+
+SERVER_RESTARTED = {"type": "/problems/server-restarted", "title": "Server restarted",
+                    "status": 503, "detail": "server restarted before the plan finished"}
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meshes (
@@ -189,8 +194,7 @@ class Store:
 
         Returns the number of plans marked failed.
         """
-        err = _dumps({"type": "/problems/server-restarted", "title": "Server restarted",
-                      "status": 500, "detail": "server restarted before the plan finished"})
+        err = _dumps(SERVER_RESTARTED)
         with self._tx() as db:
             cur = db.execute(
                 "UPDATE plans SET status='failed', error=?, finished=? WHERE status IN "
@@ -339,7 +343,10 @@ class Store:
             if cur.rowcount:
                 return True
             db.execute("UPDATE plans SET status='cancelled', finished=? WHERE id=? AND "
-                       "status='queued'", (time.time(), plan_id))
+                       "status='queued' AND cancel=?", (time.time(), plan_id, CANCEL_USER))
+            db.execute("UPDATE plans SET status='failed', error=?, finished=? WHERE id=? AND "
+                       "status='queued' AND cancel=?",
+                       (_dumps(SERVER_RESTARTED), time.time(), plan_id, CANCEL_SHUTDOWN))
         return False
 
     def set_progress(self, plan_id: str, progress: dict[str, Any]) -> bool:
@@ -353,15 +360,24 @@ class Store:
         rows = self._query("SELECT cancel FROM plans WHERE id=?", (plan_id,))
         return bool(rows and rows[0][0])
 
-    def request_cancel(self, plan_id: str) -> PlanRow:
-        """Flag a live plan for cancellation (a queued one is cancelled at once)."""
+    def request_cancel(self, plan_id: str, *, reason: int = CANCEL_USER) -> PlanRow:
+        """Flag a live plan for cancellation (its worker stops at the next colony)."""
         with self._tx() as db:
             row = db.execute("SELECT status FROM plans WHERE id=?", (plan_id,)).fetchone()
             if row is None:
                 raise NotFound(f"no plan {plan_id!r}", field="plan_id")
-            if row[0] in LIVE_STATUSES:
-                db.execute("UPDATE plans SET cancel=1 WHERE id=?", (plan_id,))
+            if row[0] == "queued" and reason == CANCEL_USER:
+                # not started: final at once (a worker that picks it up skips it)
+                db.execute("UPDATE plans SET cancel=?, status='cancelled', finished=? "
+                           "WHERE id=?", (reason, time.time(), plan_id))
+            elif row[0] in LIVE_STATUSES:
+                db.execute("UPDATE plans SET cancel=? WHERE id=? AND cancel=0",
+                           (reason, plan_id))
         return self.get_plan(plan_id)
+
+    def cancel_reason(self, plan_id: str) -> int:
+        rows = self._query("SELECT cancel FROM plans WHERE id=?", (plan_id,))
+        return int(rows[0][0]) if rows else 0
 
     def finish_plan(self, plan_id: str, status: str, *, result: dict[str, Any] | None = None,
                     error: dict[str, Any] | None = None,

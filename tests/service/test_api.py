@@ -201,3 +201,19 @@ def test_cancel_running_plan(client: TestClient, paper_scene: dict[str, Any]) ->
     assert client.get(f"/runs/{plan['id']}.mcap").content[:8] == b"\x89MCAP0\r\n"
     assert client.delete(f"/plans/{plan['id']}").status_code == 200
     assert client.get(f"/plans/{plan['id']}/waypoints.txt").status_code == 409
+
+
+def test_cancel_queued_plan(client: TestClient, paper_scene: dict[str, Any]) -> None:
+    body = {"scene_id": paper_scene["id"], "points": [1, 50], "seed": 2,
+            "params": {"colonies": 100_000, "ants": 40}}
+    plans = [client.post("/plans", json=body).json() for _ in range(4)]
+    last = plans[-1]
+    assert client.get(f"/plans/{last['id']}").json()["status"] == "queued"
+    r = client.delete(f"/plans/{last['id']}")
+    assert r.status_code in (200, 202)
+    final = wait_final(client, last["id"], timeout=10)
+    assert final["status"] == "cancelled" and final["started_at"] is None
+    for p in plans[:-1]:
+        client.delete(f"/plans/{p['id']}")
+    for p in plans[:-1]:
+        assert wait_final(client, p["id"], timeout=20)["status"] == "cancelled"

@@ -47,3 +47,26 @@ def test_restart_keeps_finished_plans_and_runs(tmp_path: Path) -> None:
         assert c.get("/plans").json()["total"] == 3
     leftovers = [p for p in tmp_path.rglob(f"{TMP_PREFIX}*")]
     assert leftovers == []
+
+
+def test_stopping_the_server_fails_live_plans(tmp_path: Path) -> None:
+    import time
+
+    app = create_app(tmp_path, workers=1)
+    with TestClient(app, raise_server_exceptions=False) as c:
+        sid = c.post("/scenes", json=json.loads((EXAMPLES / "paper75.json").read_text()))
+        body = {"scene_id": sid.json()["id"], "points": [1, 50],
+                "params": {"colonies": 100_000, "ants": 40}}
+        running = c.post("/plans", json=body).json()
+        queued = c.post("/plans", json=body).json()
+        end = time.monotonic() + 20
+        while c.get(f"/plans/{running['id']}").json()["status"] != "running":
+            assert time.monotonic() < end
+            time.sleep(0.05)
+        t0 = time.monotonic()
+    assert time.monotonic() - t0 < 8  # the lifespan's shutdown stopped the worker
+    with TestClient(create_app(tmp_path, workers=1), raise_server_exceptions=False) as c:
+        for p in (running, queued):
+            doc = c.get(f"/plans/{p['id']}").json()
+            assert doc["status"] == "failed", doc
+            assert "server restarted" in doc["error"]["detail"]
