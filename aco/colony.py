@@ -60,7 +60,7 @@ class LegRun:
 
 @numba.njit(cache=True, nogil=True)
 def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
-                 eta_a: NDArray[np.float64], hot: NDArray[np.float64], seen: NDArray[np.uint8],
+                 eta_a: NDArray[np.float64], hot: NDArray[np.float64], meta: NDArray[np.int32],
                  cum: NDArray[np.float64],
                  cand: NDArray[np.int64]) -> tuple[int, int]:  # pragma: no cover
     """The wheel of point ``c`` for the paper's weights ``tau (U + V S)`` (``alpha = beta = 1``).
@@ -78,7 +78,7 @@ def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray
         w = hot[j, 0] * (eta_a[p, k] + hot[j, 1])
         # Branch-free: a visited or weightless candidate adds 0.0 to the running sum (exact)
         # and its slot is overwritten by the next one.
-        keep = (w > 0.0) & (seen[j] == 0)
+        keep = (w > 0.0) & (meta[j] >= 0)
         total += w if keep else 0.0
         cum[m] = total
         cand[m] = k
@@ -88,7 +88,7 @@ def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray
 
 @numba.njit(cache=True, nogil=True)
 def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
-           eta_a: NDArray[np.float64], hot: NDArray[np.float64], seen: NDArray[np.uint8],
+           eta_a: NDArray[np.float64], hot: NDArray[np.float64], meta: NDArray[np.int32],
            cum: NDArray[np.float64], cand: NDArray[np.int64], kind: int, alpha: float,
            beta: float) -> tuple[int, int]:  # pragma: no cover
     """:func:`_weigh_paper` for any ``alpha``, ``beta`` and heuristic kind."""
@@ -106,7 +106,7 @@ def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.in
             eta = d / (2.0 * d + hot[j, 1] - gc)
         t = hot[j, 0] if alpha == 1.0 else hot[j, 0] ** alpha
         w = t * (eta if beta == 1.0 else eta ** beta)
-        keep = (w > 0.0) & (seen[j] == 0)
+        keep = (w > 0.0) & (meta[j] >= 0)
         total += w if keep else 0.0
         cum[m] = total
         cand[m] = k
@@ -115,21 +115,21 @@ def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.in
 
 
 @numba.njit(cache=True, nogil=True)
-def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int32],
+def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int32],
             step: NDArray[np.float64], eta_a: NDArray[np.float64], hot: NDArray[np.float64],
             kind: int, start: int, end: int, ants: int, max_steps: int, alpha: float,
-            beta: float, xi: float, floor: float, seen: NDArray[np.uint8],
-            rng: np.random.Generator, buf: NDArray[np.int64], best: NDArray[np.int64],
-            cum: NDArray[np.float64],
+            beta: float, xi: float, floor: float, rng: np.random.Generator,
+            buf: NDArray[np.int64], best: NDArray[np.int64], cum: NDArray[np.float64],
             cand: NDArray[np.int64]) -> tuple[float, int, float, int, int]:  # pragma: no cover
     """Walk one colony; return (best length, best size, sum of lengths, arrivals, moves).
 
-    Point ``c`` has the moves ``c + off[pat[c], k]`` of lengths ``step[pat[c], k]`` and
-    per-move heuristic term ``eta_a[pat[c], k]``, ``k < size[pat[c]]`` (see
+    Point ``c`` of pattern ``p`` has the moves ``c + off[p, k]`` of lengths ``step[p, k]``
+    and per-move heuristic term ``eta_a[p, k]``, ``k < size[p]`` (see
     :class:`aco.graph.MovePatterns`). ``hot[i] = (tau_i, g_i)``: the pheromone and the
-    per-point heuristic term side by side, so a candidate costs one 16-byte slot. ``seen``
-    marks the points of the current ant's path (cleared along that path when the ant is
-    done, so it is all 0 between ants).
+    per-point heuristic term side by side, so a candidate costs one 16-byte slot.
+    ``meta[i]`` is the pattern of point ``i``, bit-flipped (``~p < 0``) while ``i`` is on
+    the current ant's path: one small array answers both "visited?" for a candidate and
+    "which moves?" for the point the ant stands on. The ant flips its path back when done.
     """
     paper = kind == 0 and alpha == 1.0 and beta == 1.0
     best_len = np.inf
@@ -138,18 +138,18 @@ def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int
     arrived = 0
     moves = 0
     for _ in range(ants):
-        seen[start] = 1
+        meta[start] = ~meta[start]
         buf[0] = start
         n = 1
         c = start
         length = 0.0
         ok = False
         while n <= max_steps:
-            p = pat[c]
+            p = ~meta[c]  # c is on the path, so its entry is flipped
             if paper:
-                m, hit = _weigh_paper(c, p, end, size, off, eta_a, hot, seen, cum, cand)
+                m, hit = _weigh_paper(c, p, end, size, off, eta_a, hot, meta, cum, cand)
             else:
-                m, hit = _weigh(c, p, end, size, off, eta_a, hot, seen, cum, cand, kind,
+                m, hit = _weigh(c, p, end, size, off, eta_a, hot, meta, cum, cand, kind,
                                 alpha, beta)
             if hit >= 0:
                 k = hit
@@ -160,7 +160,7 @@ def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int
             j = c + off[p, k]
             length += step[p, k]
             hot[j, 0] = (1.0 - xi) * hot[j, 0] + xi * floor
-            seen[j] = 1
+            meta[j] = ~meta[j]
             buf[n] = j
             n += 1
             moves += 1
@@ -169,7 +169,7 @@ def _colony(pat: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int
                 ok = True
                 break
         for i in range(n):
-            seen[buf[i]] = 0
+            meta[buf[i]] = ~meta[buf[i]]
         if ok:
             arrived += 1
             sum_len += length
@@ -245,7 +245,7 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     hot[:, 0] = np.where(free, p.tau0, p.tau_obstacle)
     hot[:, 1] = g
     tau = hot[:, 0]
-    seen = np.zeros(n, np.uint8)
+    meta = pats.pat.copy()  # pattern of each point; ~pattern (< 0) while on the ant's path
     floor = float(p.tau_min) if p.tau_min is not None else 0.0
     buf = np.empty(max_steps + 1, np.int64)
     best = np.empty(max_steps + 1, np.int64)
@@ -261,8 +261,8 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     moves_total = 0
     for colony in range(p.colonies):
         best_len, best_n, sum_len, arrived, moves = _colony(
-            pats.pat, pats.size, pats.off, pats.step, eta_a, hot, kind, start, end, p.ants,
-            max_steps, float(p.alpha), float(p.beta), float(p.xi), floor, seen, rng, buf,
+            meta, pats.size, pats.off, pats.step, eta_a, hot, kind, start, end, p.ants,
+            max_steps, float(p.alpha), float(p.beta), float(p.xi), floor, rng, buf,
             best, cum, cand)
         moves_total += moves
         colony_best = best[:best_n].copy() if arrived else None
