@@ -469,6 +469,7 @@ def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8
             await asyncio.to_thread(jobs.shutdown)
 
     app = FastAPI(title="antpath", version=__version__, lifespan=lifespan,
+                  redirect_slashes=False,  # one spelling per resource: /meshes/ is a 404
                   description="Collision-aware 3D path planning for robot tools: meshes -> "
                               "movement-point grid -> Ant Colony Optimisation.")
     app.state.store = store
