@@ -21,6 +21,7 @@ from geometry.errors import GeometryError
 from geometry.lattice import (
     CONNECTIVITIES,
     elements,
+    endpoint_mask,
     move_table,
     node_coordinates,
     point_coordinates,
@@ -121,22 +122,20 @@ class Grid:
         return int(self.allowed.sum())
 
 
+def _cells3(cells: Any) -> tuple[int, int, int]:
+    nx, ny, nz = (int(c) for c in cells)
+    return nx, ny, nz
+
+
 def _assemble(lo: NDArray[np.float64], hi: NDArray[np.float64], cells: tuple[int, int, int],
               connectivity: str, obs: NDArray[np.uint8], allowed: NDArray[np.bool_],
-              mov: NDArray[np.int32], content_hash: str, stats: dict[str, Any]) -> Grid:
-    points = point_coordinates(lo, hi, cells)
+              mov: NDArray[np.int32], content_hash: str, stats: dict[str, Any],
+              points: NDArray[np.float64] | None = None) -> Grid:
+    if points is None:
+        points = point_coordinates(lo, hi, cells)
     return Grid(np.asarray(lo, np.float64).copy(), np.asarray(hi, np.float64).copy(),
-                tuple(int(c) for c in cells), connectivity, points, obs, mov, allowed,
+                _cells3(cells), connectivity, points, obs, mov, allowed,
                 safety_values(mov, obs), content_hash, stats)
-
-
-def _endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.bool_]:
-    """Moves whose both ends are free; column 0 and padding False."""
-    nb = mov > 0
-    nb[:, 0] = False
-    ok = nb & (obs[np.maximum(mov, 1) - 1] == 1)
-    ok &= (obs == 1)[:, None]
-    return ok
 
 
 def grid_from_obs(lo: NDArray[np.float64], hi: NDArray[np.float64],
@@ -177,7 +176,7 @@ def grid_from_obs(lo: NDArray[np.float64], hi: NDArray[np.float64],
         h.update(obs8.tobytes())
         content_hash = h.hexdigest()
     return _assemble(np.asarray(lo, np.float64), np.asarray(hi, np.float64), cells,
-                     connectivity, obs8, _endpoint_mask(mov, obs8), mov, content_hash, {})
+                     connectivity, obs8, endpoint_mask(mov, obs8), mov, content_hash, {})
 
 
 def build_grid(scene: Scene, *, world: World | None = None) -> Grid:
@@ -193,8 +192,9 @@ def build_grid(scene: Scene, *, world: World | None = None) -> Grid:
     Returns
     -------
     Grid
-        ``stats`` holds the counts (cells, free, blocked, edges) and the seconds of each
-        stage (occupancy, edges, safety).
+        ``stats`` holds the counts (cells, free, blocked, edges, checked_segments = undirected
+        moves between free points, exact_segments = those the margin bound left to the exact
+        tests) and the seconds of each stage (setup, occupancy, edges, safety, total).
     """
     from geometry.world import World
 
@@ -203,7 +203,11 @@ def build_grid(scene: Scene, *, world: World | None = None) -> Grid:
     lo, hi, cells = scene.workspace_min, scene.workspace_max, scene.cells
     points = point_coordinates(lo, hi, cells)
     t1 = time.perf_counter()
-    blocked = world.points_blocked(points)
+    # margins of each part within the longest move (+ slack) speed up the exact edge stage
+    pitch = np.asarray(scene.pitch, np.float64)
+    levels = max(cells[2] - 1, 1) if scene.connectivity == "paper" else 1
+    band = float(np.linalg.norm(pitch * [1.0, 1.0, levels])) * 1.01 + 4.0 * world.tol
+    blocked, margin, bands = world.blocked_margins(points, band=band)
     for ob in scene.obstacles:
         indices = getattr(ob, "indices", None)
         if indices is not None:
@@ -211,31 +215,19 @@ def build_grid(scene: Scene, *, world: World | None = None) -> Grid:
     obs = (~blocked).astype(np.uint8)
     t2 = time.perf_counter()
     mov = move_table(cells, scene.connectivity)
-    allowed = _endpoint_mask(mov, obs)
-    # Strategy: a move and its reverse sweep the same volume, so check each undirected
-    # pair (row < column point) once and mirror the answer through the move table.
-    rows, cols = np.nonzero(allowed)
-    dst = mov[rows, cols].astype(np.int64) - 1
-    fwd = rows < dst
-    ok = world.edges_free(points, rows[fwd], dst[fwd], blocked=blocked)
-    n = points.shape[0]
-    key_fwd = rows[fwd] * n + dst[fwd]
-    order = np.argsort(key_fwd)
-    key_sorted, ok_sorted = key_fwd[order], ok[order]
-    key_all = np.minimum(rows, dst) * n + np.maximum(rows, dst)
-    # Every reverse move has its forward twin (move tables are symmetric), so the lookup
-    # always lands on its own key.
-    pos = np.minimum(np.searchsorted(key_sorted, key_all), max(key_sorted.size - 1, 0))
-    verdict = (ok_sorted[pos] & (key_sorted[pos] == key_all)) if key_sorted.size else ok
-    allowed[rows, cols] = verdict
+    # Each undirected move is checked once (lower point first) and mirrored to its twin.
+    allowed, pairs, exact = world.move_validity(points, mov, blocked, margin, bands)
+    del margin, bands
     t3 = time.perf_counter()
     grid = _assemble(lo, hi, cells, scene.connectivity, obs, allowed, mov, scene.content_hash,
-                     {})
+                     {}, points)
     t4 = time.perf_counter()
     free = int(obs.sum())
+    n = int(points.shape[0])
     grid.stats.update({
-        "cells": int(n), "free": free, "blocked": int(n - free),
-        "edges": int(allowed.sum()) // 2, "checked_segments": int(fwd.sum()),
+        "cells": n, "free": free, "blocked": n - free,
+        "edges": int(np.count_nonzero(allowed)) // 2, "checked_segments": pairs,
+        "exact_segments": exact,
         "seconds": {"setup": t1 - t0, "occupancy": t2 - t1, "edges": t3 - t2,
                     "safety": t4 - t3, "total": t4 - t0},
     })
@@ -291,7 +283,7 @@ def load_npz(file: IO[bytes]) -> Grid:
         raise GeometryError(f"unreadable grid file: {exc}", field="npz") from exc
     return Grid(arrays["workspace_min"].astype(np.float64),
                 arrays["workspace_max"].astype(np.float64),
-                tuple(int(c) for c in meta["cells"]), str(meta["connectivity"]),
+                _cells3(meta["cells"]), str(meta["connectivity"]),
                 arrays["points"].astype(np.float64), arrays["obs"].astype(np.uint8),
                 arrays["mov"].astype(np.int32), arrays["allowed"].astype(bool),
                 arrays["S"].astype(np.float64), str(meta["content_hash"]), {})
@@ -373,7 +365,7 @@ def read_pre_txt(file: IO[str]) -> Grid:
     def matrix(name: str, dtype: type) -> NDArray[Any]:
         rows = sections[name]
         try:
-            arr = np.loadtxt(io.StringIO("".join(rows)), dtype=dtype, ndmin=2)
+            arr: NDArray[Any] = np.loadtxt(io.StringIO("".join(rows)), dtype=dtype, ndmin=2)
         except ValueError as exc:
             raise GeometryError(f"section {name}: {exc}", field="pre.txt") from exc
         if arr.shape[0] != len(rows):

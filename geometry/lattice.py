@@ -8,6 +8,7 @@ of a cell. The 0-based array index of the point in cell ``(cx, cy, cz)`` is
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -15,6 +16,7 @@ __all__ = [
     "CONNECTIVITIES",
     "cell_indices",
     "elements",
+    "endpoint_mask",
     "move_table",
     "node_coordinates",
     "point_coordinates",
@@ -159,6 +161,57 @@ def _offsets(connectivity: str) -> list[tuple[int, int, int]]:
     return out
 
 
+@nb.njit(cache=True, parallel=True)
+def _lattice_table(nx: int, ny: int, nz: int, offs: NDArray[np.int64]) -> NDArray[np.int32]:
+    """Rows ``self, offs...`` (in-grid ones only, compacted), 1-based, 0 padded."""
+    n = nx * ny * nz
+    width = offs.shape[0] + 1
+    out = np.empty((n, width), np.int32)
+    for i in nb.prange(n):
+        cx = i % nx
+        cz = (i // nx) % nz
+        cy = i // (nx * nz)
+        out[i, 0] = i + 1
+        c = 1
+        for k in range(offs.shape[0]):
+            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
+            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
+                out[i, c] = tx + nx * tz + nx * nz * ty + 1
+                c += 1
+        out[i, c:] = 0
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _paper_table(nx: int, ny: int, nz: int, plane: NDArray[np.int64]) -> NDArray[np.int32]:
+    """Section 2.1.2's rows: self, in-plane neighbours, then 9 columns over the other planes."""
+    n = nx * ny * nz
+    out = np.empty((n, 9 * nz), np.int32)
+    for i in nb.prange(n):
+        cx = i % nx
+        cz = (i // nx) % nz
+        cy = i // (nx * nz)
+        out[i, 0] = i + 1
+        c = 1
+        for k in range(plane.shape[0]):
+            tx, ty = cx + plane[k, 0], cy + plane[k, 1]
+            if 0 <= tx < nx and 0 <= ty < ny:
+                out[i, c] = tx + nx * cz + nx * nz * ty + 1
+                c += 1
+        for k in range(plane.shape[0] + 1):
+            tx, ty = cx, cy
+            if k > 0:
+                tx, ty = cx + plane[k - 1, 0], cy + plane[k - 1, 1]
+            if not (0 <= tx < nx and 0 <= ty < ny):
+                continue
+            for level in range(nz):
+                if level != cz:
+                    out[i, c] = tx + nx * level + nx * nz * ty + 1
+                    c += 1
+        out[i, c:] = 0
+    return out
+
+
 def move_table(cells: tuple[int, int, int], connectivity: str) -> NDArray[np.int32]:
     """The neighbour table ``mov`` in the paper's layout.
 
@@ -170,7 +223,8 @@ def move_table(cells: tuple[int, int, int], connectivity: str) -> NDArray[np.int
         ``"paper"`` is section 2.1.2: the point, its in-plane neighbours (Figure 5's order),
         then column by column (the point's own first) every point of that column on the other
         Z planes, lowest first; ``9*nz`` columns. The others are the usual lattice
-        neighbourhoods with ``1 + 26``, ``1 + 18`` and ``1 + 6`` columns.
+        neighbourhoods with ``1 + 26``, ``1 + 18`` and ``1 + 6`` columns, offsets ordered by
+        ``dy``, then ``dz``, then ``dx`` (each -1, 0, 1).
 
     Returns
     -------
@@ -180,40 +234,28 @@ def move_table(cells: tuple[int, int, int], connectivity: str) -> NDArray[np.int
     """
     if connectivity not in CONNECTIVITIES:
         raise ValueError(f"unknown connectivity {connectivity!r}")
-    nx, ny, nz = cells
-    cx, cy, cz = cell_indices(cells)
-    n = cx.size
-    cols: list[NDArray[np.int64]] = []
-    valid: list[NDArray[np.bool_]] = []
-
-    def add(tx: NDArray[np.int64], ty: NDArray[np.int64], tz: NDArray[np.int64],
-            ok: NDArray[np.bool_]) -> None:
-        ok = ok & (tx >= 0) & (tx < nx) & (ty >= 0) & (ty < ny) & (tz >= 0) & (tz < nz)
-        cols.append(np.where(ok, point_index(tx, ty, tz, cells) + 1, 0))
-        valid.append(ok)
-
-    every = np.ones(n, bool)
+    nx, ny, nz = (int(c) for c in cells)
+    # Strategy: one numba pass writes every row already compacted (no (N, slots) staging).
     if connectivity == "paper":
-        # Strategy: build the row as fixed slots (self, 8 plane, 9 columns x nz levels),
-        # mark the slots that leave the grid or repeat the point's own plane, then compact.
-        add(cx, cy, cz, every)
-        for dx, dy in _PAPER_PLANE:
-            add(cx + dx, cy + dy, cz, every)
-        for dx, dy in ((0, 0),) + _PAPER_PLANE:
-            for level in range(nz):
-                add(cx + dx, cy + dy, np.full(n, level), cz != level)
-    else:
-        add(cx, cy, cz, every)
-        for dx, dy, dz in _offsets(connectivity):
-            add(cx + dx, cy + dy, cz + dz, every)
-    table = np.stack(cols, axis=1)
-    ok = np.stack(valid, axis=1)
-    order = np.argsort(~ok, axis=1, kind="stable")
-    table = np.take_along_axis(table, order, axis=1)
-    width = 9 * nz if connectivity == "paper" else table.shape[1]
-    if table.shape[1] < width:
-        table = np.pad(table, ((0, 0), (0, width - table.shape[1])))
-    return np.ascontiguousarray(table[:, :width], dtype=np.int32)
+        return _paper_table(nx, ny, nz, np.asarray(_PAPER_PLANE, np.int64))
+    return _lattice_table(nx, ny, nz, np.asarray(_offsets(connectivity), np.int64))
+
+
+@nb.njit(cache=True, parallel=True)
+def _safety(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.float64]:
+    n, width = mov.shape
+    out = np.empty(n, np.float64)
+    for i in nb.prange(n):
+        v = 0
+        u = 0
+        for c in range(1, width):
+            j = mov[i, c]
+            if j > 0:
+                v += 1
+                if obs[j - 1] == 0:
+                    u += 1
+        out[i] = (v - u) / v if v > 0 else 1.0
+    return out
 
 
 def safety_values(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.float64]:
@@ -232,9 +274,37 @@ def safety_values(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.
         ``v`` counts the point's neighbours in ``mov`` (the point itself not counted), ``u``
         how many of them are obstacles. A point without neighbours gets 1.
     """
-    nb = mov[:, 1:]
-    present = nb > 0
-    v = present.sum(axis=1)
-    blocked = present & (obs[np.maximum(nb, 1) - 1] == 0)
-    u = blocked.sum(axis=1)
-    return np.where(v > 0, (v - u) / np.maximum(v, 1), 1.0).astype(np.float64)
+    return _safety(np.ascontiguousarray(mov, np.int32),
+                   np.ascontiguousarray(obs).astype(np.uint8, copy=False))
+
+
+@nb.njit(cache=True, parallel=True)
+def _endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    n, width = mov.shape
+    out = np.empty((n, width), np.bool_)
+    for i in nb.prange(n):
+        out[i, 0] = False
+        for c in range(1, width):
+            j = mov[i, c]
+            out[i, c] = obs[i] == 1 and j > 0 and obs[j - 1] == 1
+    return out
+
+
+def endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    """Moves whose both ends are free.
+
+    Parameters
+    ----------
+    mov : (N, C) int32
+        The move table.
+    obs : (N,) uint8
+        1 = free, 0 = obstacle.
+
+    Returns
+    -------
+    (N, C) bool
+        True where the row's point and the column's point are free; column 0 and padding
+        False.
+    """
+    return _endpoint_mask(np.ascontiguousarray(mov, np.int32),
+                          np.ascontiguousarray(obs).astype(np.uint8, copy=False))

@@ -123,28 +123,29 @@ def _clamp01(x: float) -> float:
 
 
 @nb.njit(cache=True)
-def _seg_seg_d2(p1: NDArray[np.float64], q1: NDArray[np.float64], p2: NDArray[np.float64],
-                q2: NDArray[np.float64]) -> float:
-    """Squared distance between segments p1q1 and p2q2 (Ericson 5.1.9)."""
-    d1 = q1 - p1
-    d2 = q2 - p2
-    r = p1 - p2
-    a = np.dot(d1, d1)
-    e = np.dot(d2, d2)
-    f = np.dot(d2, r)
+def _seg_seg_d2(p1x: float, p1y: float, p1z: float, q1x: float, q1y: float, q1z: float,
+                p2x: float, p2y: float, p2z: float, q2x: float, q2y: float,
+                q2z: float) -> float:
+    """Squared distance between segments p1q1 and p2q2 (Ericson 5.1.9), scalar form."""
+    d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
+    d2x, d2y, d2z = q2x - p2x, q2y - p2y, q2z - p2z
+    rx, ry, rz = p1x - p2x, p1y - p2y, p1z - p2z
+    a = _dot(d1x, d1y, d1z, d1x, d1y, d1z)
+    e = _dot(d2x, d2y, d2z, d2x, d2y, d2z)
+    f = _dot(d2x, d2y, d2z, rx, ry, rz)
     eps = 1e-300
     if a <= eps and e <= eps:
-        return float(np.dot(r, r))
+        return _dot(rx, ry, rz, rx, ry, rz)
     if a <= eps:
         s = 0.0
         t = _clamp01(f / e)
     else:
-        c = np.dot(d1, r)
+        c = _dot(d1x, d1y, d1z, rx, ry, rz)
         if e <= eps:
             t = 0.0
             s = _clamp01(-c / a)
         else:
-            b = np.dot(d1, d2)
+            b = _dot(d1x, d1y, d1z, d2x, d2y, d2z)
             den = a * e - b * b
             s = _clamp01((b * f - c * e) / den) if den > 0.0 else 0.0
             t = (b * s + f) / e
@@ -154,24 +155,41 @@ def _seg_seg_d2(p1: NDArray[np.float64], q1: NDArray[np.float64], p2: NDArray[np
             elif t > 1.0:
                 t = 1.0
                 s = _clamp01((b - c) / a)
-    dx = p1 + d1 * s - (p2 + d2 * t)
-    return float(np.dot(dx, dx))
+    dx = p1x + d1x * s - (p2x + d2x * t)
+    dy = p1y + d1y * s - (p2y + d2y * t)
+    dz = p1z + d1z * s - (p2z + d2z * t)
+    return dx * dx + dy * dy + dz * dz
+
+
+@nb.njit(cache=True, inline="always")
+def _cross_dot(nx: float, ny: float, nz: float, ux: float, uy: float, uz: float, vx: float,
+               vy: float, vz: float) -> float:
+    """Triple product ``n . (u x v)``."""
+    return nx * (uy * vz - uz * vy) + ny * (uz * vx - ux * vz) + nz * (ux * vy - uy * vx)
 
 
 @nb.njit(cache=True)
 def _seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
                      t: NDArray[np.float64]) -> bool:
     """True when the segment pierces the triangle's interior (grazing cases -> edges test)."""
-    n = np.cross(t[1] - t[0], t[2] - t[0])
-    da = np.dot(n, a - t[0])
-    db = np.dot(n, b - t[0])
+    e0x, e0y, e0z = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
+    e2x, e2y, e2z = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
+    nx = e0y * e2z - e0z * e2y
+    ny = e0z * e2x - e0x * e2z
+    nz = e0x * e2y - e0y * e2x
+    da = _dot(nx, ny, nz, a[0] - t[0, 0], a[1] - t[0, 1], a[2] - t[0, 2])
+    db = _dot(nx, ny, nz, b[0] - t[0, 0], b[1] - t[0, 1], b[2] - t[0, 2])
     if (da > 0.0 and db > 0.0) or (da < 0.0 and db < 0.0) or da == db:
         return False
     s = da / (da - db)
-    x = a + (b - a) * s
-    c0 = np.dot(n, np.cross(t[1] - t[0], x - t[0]))
-    c1 = np.dot(n, np.cross(t[2] - t[1], x - t[1]))
-    c2 = np.dot(n, np.cross(t[0] - t[2], x - t[2]))
+    xx = a[0] + (b[0] - a[0]) * s
+    xy = a[1] + (b[1] - a[1]) * s
+    xz = a[2] + (b[2] - a[2]) * s
+    c0 = _cross_dot(nx, ny, nz, e0x, e0y, e0z, xx - t[0, 0], xy - t[0, 1], xz - t[0, 2])
+    c1 = _cross_dot(nx, ny, nz, t[2, 0] - t[1, 0], t[2, 1] - t[1, 1], t[2, 2] - t[1, 2],
+                    xx - t[1, 0], xy - t[1, 1], xz - t[1, 2])
+    c2 = _cross_dot(nx, ny, nz, t[0, 0] - t[2, 0], t[0, 1] - t[2, 1], t[0, 2] - t[2, 2],
+                    xx - t[2, 0], xy - t[2, 1], xz - t[2, 2])
     return (c0 >= 0.0 and c1 >= 0.0 and c2 >= 0.0) or (c0 <= 0.0 and c1 <= 0.0 and c2 <= 0.0)
 
 
@@ -181,10 +199,11 @@ def _capsule_hits(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.
     """Segment ab within sqrt(r2) of triangle t (exact distance test)."""
     if _pt_tri_d2(a, t) <= r2 or _pt_tri_d2(b, t) <= r2:
         return True
-    if _seg_seg_d2(a, b, t[0], t[1]) <= r2 or _seg_seg_d2(a, b, t[1], t[2]) <= r2:
-        return True
-    if _seg_seg_d2(a, b, t[2], t[0]) <= r2:
-        return True
+    for k in range(3):
+        u = (k + 1) % 3
+        if _seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
+                       t[u, 0], t[u, 1], t[u, 2]) <= r2:
+            return True
     return _seg_crosses_tri(a, b, t)
 
 
@@ -298,6 +317,14 @@ class TriangleBins:
         ranges = _bin_ranges(self.tri_lo - reach, self.tri_hi + reach, self.origin, self.size,
                              self.dims)
         self.start, self.items = _fill_bins(ranges, self.dims)
+        # Unit normals and plane offsets for the plane pre-rejects (zero for degenerate
+        # triangles, which then never reject). Their rounding (~1e-16 relative) is far below
+        # the 2*tol slack the rejects keep.
+        n = np.cross(self.tris[:, 1] - self.tris[:, 0], self.tris[:, 2] - self.tris[:, 0])
+        length = np.linalg.norm(n, axis=1)
+        ok = length > 1e-300
+        self.nrm = np.where(ok[:, None], n / np.where(ok, length, 1.0)[:, None], 0.0)
+        self.off = np.einsum("ij,ij->i", self.nrm, self.tris[:, 0])
 
 
 @nb.njit(cache=True, parallel=True)
@@ -375,6 +402,7 @@ def point_query(bins: TriangleBins, p: NDArray[np.float64], *, box: bool,
 @nb.njit(cache=True, parallel=True)
 def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[np.float64],
                   tlo: NDArray[np.float64], thi: NDArray[np.float64],
+                  nrm: NDArray[np.float64], off: NDArray[np.float64],
                   origin: NDArray[np.float64], size: float, dims: NDArray[np.int64],
                   start: NDArray[np.int64], items: NDArray[np.int32], box: bool,
                   h: NDArray[np.float64], rho: float, tol: float) -> NDArray[np.bool_]:
@@ -400,6 +428,16 @@ def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[
                     out = True
                     break
             if out:
+                continue
+            # plane reject: both ends (so the whole swept tool) beyond the triangle's plane
+            if box:
+                lim = (h[0] * abs(nrm[t, 0]) + h[1] * abs(nrm[t, 1]) + h[2] * abs(nrm[t, 2])
+                       + 2.0 * tol)
+            else:
+                lim = rho + 2.0 * tol
+            da = nrm[t, 0] * pa[0] + nrm[t, 1] * pa[1] + nrm[t, 2] * pa[2] - off[t]
+            db = nrm[t, 0] * pb[0] + nrm[t, 1] * pb[1] + nrm[t, 2] * pb[2] - off[t]
+            if (da > lim and db > lim) or (da < -lim and db < -lim):
                 continue
             if box:
                 found = _swept_box_hits(pa, pb, h, tris[t], tol)
@@ -438,7 +476,8 @@ def segment_hits(bins: TriangleBins, a: NDArray[np.float64], b: NDArray[np.float
     """
     return _segment_hits(np.ascontiguousarray(a, np.float64),
                          np.ascontiguousarray(b, np.float64), bins.tris, bins.tri_lo,
-                         bins.tri_hi, bins.origin, bins.size, bins.dims, bins.start,
+                         bins.tri_hi, bins.nrm, bins.off, bins.origin, bins.size, bins.dims,
+                         bins.start,
                          bins.items, box, np.asarray(h, np.float64), rho, tol)
 
 

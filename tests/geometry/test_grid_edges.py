@@ -1,0 +1,111 @@
+"""The fast grid pipeline (numba move table, banded edge pass, safety) against references."""
+import numpy as np
+import pytest
+import trimesh
+
+from geometry import lattice
+from geometry.grid import build_grid
+from geometry.lattice import CONNECTIVITIES, move_table, safety_values
+from geometry.scene import MeshSource, parse_scene
+from geometry.world import World
+
+ICO = trimesh.exchange.stl.export_stl(trimesh.creation.icosphere(subdivisions=2))
+
+
+def _reference_move_table(cells, connectivity):
+    """The former numpy construction: fixed slots, then a stable compaction."""
+    nx, ny, nz = cells
+    cx, cy, cz = lattice.cell_indices(cells)
+    n = cx.size
+    cols, valid = [], []
+
+    def add(tx, ty, tz, ok):
+        ok = ok & (tx >= 0) & (tx < nx) & (ty >= 0) & (ty < ny) & (tz >= 0) & (tz < nz)
+        cols.append(np.where(ok, lattice.point_index(tx, ty, tz, cells) + 1, 0))
+        valid.append(ok)
+
+    every = np.ones(n, bool)
+    if connectivity == "paper":
+        add(cx, cy, cz, every)
+        for dx, dy in lattice._PAPER_PLANE:
+            add(cx + dx, cy + dy, cz, every)
+        for dx, dy in ((0, 0),) + lattice._PAPER_PLANE:
+            for level in range(nz):
+                add(cx + dx, cy + dy, np.full(n, level), cz != level)
+    else:
+        add(cx, cy, cz, every)
+        for dx, dy, dz in lattice._offsets(connectivity):
+            add(cx + dx, cy + dy, cz + dz, every)
+    table = np.stack(cols, axis=1)
+    order = np.argsort(~np.stack(valid, axis=1), axis=1, kind="stable")
+    table = np.take_along_axis(table, order, axis=1)
+    width = 9 * nz if connectivity == "paper" else table.shape[1]
+    if table.shape[1] < width:
+        table = np.pad(table, ((0, 0), (0, width - table.shape[1])))
+    return np.ascontiguousarray(table[:, :width], dtype=np.int32)
+
+
+@pytest.mark.parametrize("cells", [(1, 1, 1), (2, 1, 3), (4, 3, 5), (6, 6, 4), (1, 5, 1),
+                                   (3, 1, 1), (5, 7, 2)])
+@pytest.mark.parametrize("conn", CONNECTIVITIES)
+def test_move_table_and_safety_match_reference(cells, conn):
+    ref = _reference_move_table(cells, conn)
+    mov = move_table(cells, conn)
+    assert mov.dtype == np.int32 and mov.shape == ref.shape and np.array_equal(mov, ref)
+    obs = (np.random.default_rng(len(ref)).random(len(ref)) < 0.7).astype(np.uint8)
+    nb = ref[:, 1:]
+    present = nb > 0
+    v = present.sum(axis=1)
+    u = (present & (obs[np.maximum(nb, 1) - 1] == 0)).sum(axis=1)
+    expect = np.where(v > 0, (v - u) / np.maximum(v, 1), 1.0)
+    assert np.array_equal(safety_values(mov, obs), expect)
+
+
+def _mixed(conn, tool, cells=(7, 6, 5)):
+    doc = {"workspace": {"min": [0, 0, 0], "max": [3.5, 3.0, 2.5]}, "cells": list(cells),
+           "tool": tool, "connectivity": conn, "obstacles": [
+               {"box": {"min": [0.4, 0.3, 0.2], "max": [1.1, 0.9, 0.8]}},
+               {"sphere": {"center": [2.6, 0.8, 1.3], "radius": 0.35}},
+               {"cylinder": {"center": [1.6, 2.2, 1.2], "radius": 0.2, "height": 1.6,
+                             "axis": "z"}},
+               {"mesh": "ico.stl", "scale": [0.5, 0.4, 0.45], "position": [2.4, 2.1, 0.9],
+                "rotation_deg": [10, 20, 30]},
+               {"points": [3, 100]}]}
+    return parse_scene(doc, load_mesh=lambda ob, w: MeshSource("ico.stl", ICO, "stl"))
+
+
+@pytest.mark.parametrize("tool", [{"sphere": 0.22}, {"box": [0.2, 0.15, 0.25]}])
+@pytest.mark.parametrize("conn", CONNECTIVITIES)
+def test_fast_edges_equal_segments_free(conn, tool):
+    s = _mixed(conn, tool)
+    w = World(s)
+    g = build_grid(s, world=w)
+    p = g.points
+    rows, cols = np.nonzero(g.mov > 0)
+    keep = cols > 0
+    rows, cols = rows[keep], cols[keep]
+    dst = g.mov[rows, cols].astype(np.int64) - 1
+    lo, hi = np.minimum(rows, dst), np.maximum(rows, dst)
+    expect = w.segments_free(p[lo], p[hi]) & g.free[rows] & g.free[dst]
+    assert np.array_equal(g.allowed[rows, cols], expect)
+    assert not g.allowed[:, 0].any() and not g.allowed[g.mov == 0].any()
+    assert expect.any() and g.stats["exact_segments"] > 0
+    if conn != "6":   # axis moves between free centres here are all clear
+        assert (~expect & g.free[rows] & g.free[dst]).any()
+    assert np.array_equal(g.obs, (~w.points_blocked(p)).astype(np.uint8))
+    assert g.stats["exact_segments"] <= g.stats["checked_segments"]
+
+
+def test_blocked_margins_match_separate_queries():
+    s = _mixed("26", {"sphere": 0.22})
+    w = World(s)
+    p = np.random.default_rng(3).uniform([-0.2, -0.2, -0.2], [3.7, 3.2, 2.7], (4000, 3))
+    blocked, m, bands = w.blocked_margins(p, band=0.8)
+    assert np.array_equal(blocked, w.points_blocked(p))
+    assert np.array_equal(m[~blocked], w.margins(p)[~blocked])
+    # every banded entry is that part's own margin
+    for i in np.flatnonzero(~blocked)[:300]:
+        for k in range(bands.ptr[i], bands.ptr[i + 1]):
+            part = w.parts[bands.part[k]]
+            assert bands.val[k] == part.margin(p[[i]])[0]
+            assert bands.val[k] <= 0.8
