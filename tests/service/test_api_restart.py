@@ -59,8 +59,9 @@ def test_stopping_the_server_fails_live_plans(tmp_path: Path) -> None:
                 "params": {"colonies": 100_000, "ants": 40}}
         running = c.post("/plans", json=body).json()
         queued = c.post("/plans", json=body).json()
-        end = time.monotonic() + 20
-        while c.get(f"/plans/{running['id']}").json()["status"] != "running":
+        end = time.monotonic() + 60
+        # colonies running (a fresh worker compiles its kernels first: not interruptible)
+        while c.get(f"/plans/{running['id']}").json()["progress"]["done"] == 0:
             assert time.monotonic() < end
             time.sleep(0.05)
         t0 = time.monotonic()
