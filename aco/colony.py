@@ -59,7 +59,7 @@ class LegRun:
 
 
 @numba.njit(cache=True, nogil=True)
-def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
+def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], move: NDArray[np.int32],
                  eta_a: NDArray[np.float64], hot: NDArray[np.float64], meta: NDArray[np.int32],
                  cum: NDArray[np.float64],
                  cand: NDArray[np.int64]) -> tuple[int, int]:  # pragma: no cover
@@ -72,10 +72,10 @@ def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray
     m = 0
     total = 0.0
     for k in range(size[p]):
-        j = c + off[p, k]
+        j = c + move[p, k, 0]
         if j == end:
             return m, k
-        w = hot[j, 0] * (eta_a[p, k] + hot[j, 1])
+        w = hot[j, 0] * (eta_a[move[p, k, 1]] + hot[j, 1])
         # Branch-free: a visited or weightless candidate adds 0.0 to the running sum (exact)
         # and its slot is overwritten by the next one.
         keep = (w > 0.0) & (meta[j] >= 0)
@@ -87,7 +87,7 @@ def _weigh_paper(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray
 
 
 @numba.njit(cache=True, nogil=True)
-def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.int32],
+def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], move: NDArray[np.int32],
            eta_a: NDArray[np.float64], hot: NDArray[np.float64], meta: NDArray[np.int32],
            cum: NDArray[np.float64], cand: NDArray[np.int64], kind: int, alpha: float,
            beta: float) -> tuple[int, int]:  # pragma: no cover
@@ -96,13 +96,13 @@ def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.in
     m = 0
     total = 0.0
     for k in range(size[p]):
-        j = c + off[p, k]
+        j = c + move[p, k, 0]
         if j == end:
             return m, k
         if kind == 0:
-            eta = eta_a[p, k] + hot[j, 1]
+            eta = eta_a[move[p, k, 1]] + hot[j, 1]
         else:
-            d = eta_a[p, k]
+            d = eta_a[move[p, k, 1]]
             eta = d / (2.0 * d + hot[j, 1] - gc)
         t = hot[j, 0] if alpha == 1.0 else hot[j, 0] ** alpha
         w = t * (eta if beta == 1.0 else eta ** beta)
@@ -115,7 +115,7 @@ def _weigh(c: int, p: int, end: int, size: NDArray[np.int32], off: NDArray[np.in
 
 
 @numba.njit(cache=True, nogil=True)
-def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.int32],
+def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], move: NDArray[np.int32],
             step: NDArray[np.float64], eta_a: NDArray[np.float64], hot: NDArray[np.float64],
             kind: int, start: int, end: int, ants: int, max_steps: int, alpha: float,
             beta: float, xi: float, floor: float, rng: np.random.Generator,
@@ -123,8 +123,9 @@ def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.in
             cand: NDArray[np.int64]) -> tuple[float, int, float, int, int]:  # pragma: no cover
     """Walk one colony; return (best length, best size, sum of lengths, arrivals, moves).
 
-    Point ``c`` of pattern ``p`` has the moves ``c + off[p, k]`` of lengths ``step[p, k]``
-    and per-move heuristic term ``eta_a[p, k]``, ``k < size[p]`` (see
+    Point ``c`` of pattern ``p`` has the moves ``c + move[p, k, 0]``, ``k < size[p]``, of
+    lengths ``step[move[p, k, 1]]`` and per-move heuristic terms ``eta_a[move[p, k, 1]]``
+    (``step`` and ``eta_a`` are per distinct move length, see
     :class:`aco.graph.MovePatterns`). ``hot[i] = (tau_i, g_i)``: the pheromone and the
     per-point heuristic term side by side, so a candidate costs one 16-byte slot.
     ``meta[i]`` is the pattern of point ``i``, bit-flipped (``~p < 0``) while ``i`` is on
@@ -147,9 +148,9 @@ def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.in
         while n <= max_steps:
             p = ~meta[c]  # c is on the path, so its entry is flipped
             if paper:
-                m, hit = _weigh_paper(c, p, end, size, off, eta_a, hot, meta, cum, cand)
+                m, hit = _weigh_paper(c, p, end, size, move, eta_a, hot, meta, cum, cand)
             else:
-                m, hit = _weigh(c, p, end, size, off, eta_a, hot, meta, cum, cand, kind,
+                m, hit = _weigh(c, p, end, size, move, eta_a, hot, meta, cum, cand, kind,
                                 alpha, beta)
             if hit >= 0:
                 k = hit
@@ -157,8 +158,8 @@ def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.in
                 break
             else:
                 k = cand[roulette_index(cum, m, rng.random())]
-            j = c + off[p, k]
-            length += step[p, k]
+            j = c + move[p, k, 0]
+            length += step[move[p, k, 1]]
             hot[j, 0] = (1.0 - xi) * hot[j, 0] + xi * floor
             meta[j] = ~meta[j]
             buf[n] = j
@@ -182,20 +183,20 @@ def _colony(meta: NDArray[np.int32], size: NDArray[np.int32], off: NDArray[np.in
 
 def _heuristic(graph: MoveGraph, end: int, params: Params,
                field: CostToGo | None) -> tuple[int, NDArray[np.float64], NDArray[np.float64]]:
-    """Heuristic tables ``(kind, eta_a (P, D), g (N,))`` the kernel combines per move.
+    """Heuristic tables ``(kind, eta_a (L,), g (N,))`` the kernel combines per move.
 
-    ``eta_a`` is per move pattern (rows of ``graph.patterns``); kind 0 (the paper):
+    ``eta_a`` is per distinct move length (``graph.patterns.lengths``); kind 0 (the paper):
     ``eta = eta_a + g``, kind 1 (field): ``eta = d / (2 d + g[j] - g[c])`` with ``d = eta_a``.
     """
     pats = graph.patterns
     if params.heuristic == "field":
         if field is None:
             raise ValueError("the field heuristic needs the cost-to-go of the leg's end")
-        return 1, pats.step, field.h
+        return 1, pats.lengths, field.h
     # Equations (6)-(8): Q = U^w1 + V^w2 * S^w3, U = 1/d(current, candidate) per move,
     # V = 1/d(candidate, end) and S per candidate point.
     with np.errstate(divide="ignore"):
-        u = np.where(np.isfinite(pats.step), pats.step ** -params.w1, 0.0)
+        u = np.where(np.isfinite(pats.lengths), pats.lengths ** -params.w1, 0.0)
         d_end = np.linalg.norm(graph.points - graph.points[end], axis=1)
         v = np.where(d_end > 0, d_end, np.inf) ** -params.w2
     g = v * np.where(graph.S > 0, graph.S ** params.w3, 0.0)
@@ -261,7 +262,7 @@ def solve_leg(graph: MoveGraph, start: int, end: int, params: Params, rng: np.ra
     moves_total = 0
     for colony in range(p.colonies):
         best_len, best_n, sum_len, arrived, moves = _colony(
-            meta, pats.size, pats.off, pats.step, eta_a, hot, kind, start, end, p.ants,
+            meta, pats.size, pats.move, pats.lengths, eta_a, hot, kind, start, end, p.ants,
             max_steps, float(p.alpha), float(p.beta), float(p.xi), floor, rng, buf,
             best, cum, cand)
         moves_total += moves

@@ -83,6 +83,11 @@ class MovePatterns:
         Length of each move (``inf`` on padding).
     rep : (P,) int64
         A point with that pattern.
+    lengths : (L,) float64
+        The distinct move lengths (``inf`` included when there is padding).
+    move : (P, D, 2) int32
+        ``(off, c)`` per move, ``c`` the index of its length in ``lengths``: the kernel's
+        compact form (8 bytes a move; ``step[p, k] == lengths[move[p, k, 1]]``).
     """
 
     pat: NDArray[np.int32]
@@ -90,6 +95,8 @@ class MovePatterns:
     off: NDArray[np.int32]
     step: NDArray[np.float64]
     rep: NDArray[np.int64]
+    lengths: NDArray[np.float64]
+    move: NDArray[np.int32]
 
     @property
     def n_patterns(self) -> int:
@@ -185,7 +192,10 @@ def move_patterns(nbr: NDArray[np.int32], step: NDArray[np.float64]) -> MovePatt
     rows = nbr[rep]
     size = (rows >= 0).sum(axis=1).astype(np.int32)
     off = np.where(rows >= 0, rows - rep[:, None], 0).astype(np.int32)
-    return MovePatterns(pat, size, off, np.ascontiguousarray(step[rep]), rep)
+    pstep = np.ascontiguousarray(step[rep])
+    lengths, cls = np.unique(pstep, return_inverse=True)
+    move = np.ascontiguousarray(np.stack([off, cls.reshape(pstep.shape).astype(np.int32)], -1))
+    return MovePatterns(pat, size, off, pstep, rep, lengths, move)
 
 
 @numba.njit(cache=True)

@@ -30,6 +30,9 @@ def test_patterns_reproduce_the_rows_bit_for_bit(scene):
     np.testing.assert_array_equal(step.view(np.int64), g.step.view(np.int64))
     assert pats.n_patterns <= g.n_points
     np.testing.assert_array_equal(pats.pat[pats.rep], np.arange(pats.n_patterns))
+    np.testing.assert_array_equal(pats.move[..., 0], pats.off)
+    np.testing.assert_array_equal(pats.lengths[pats.move[..., 1]], pats.step)
+    assert np.unique(pats.lengths).size == pats.lengths.size
 
 
 def test_lattice_interior_shares_one_pattern():
@@ -72,6 +75,8 @@ def test_leg_is_deterministic_and_walks_the_graph(like, kw):
     for i, j in zip(a.points[:-1], a.points[1:], strict=True):
         assert j in g.nbr[i]
     assert a.length == pytest.approx(graph_mod.path_length(g.points, a.points))
+    np.testing.assert_array_equal(g.patterns.pat[g.patterns.rep], np.arange(g.patterns.n_patterns))
+    assert g.patterns.pat.min() >= 0  # the kernel flips a copy, never the graph's own table
 
 
 def test_paper_leg_pinned(like):
