@@ -117,20 +117,28 @@ def bench_plan(name: str, preset: str, mode: str, runs: int) -> dict[str, Any]:
 
 
 def bench_kernel(name: str, runs: int, colonies: int) -> dict[str, Any]:
-    """Kernel-only throughput of the paper's parameters on the first leg of a scene."""
+    """Kernel-only throughput of the paper's parameters on the first leg of a scene.
+
+    ``rate``: moves / wall time of the colonies (``solve_leg``'s own figures); ``rate_cpu``:
+    the same moves over the thread's CPU time, the figure to read on a loaded machine.
+    """
     _, grid, wps, _ = bench_scene(name)
     graph = move_graph(grid)
     params = aco.Params(colonies=colonies)
     s, t = int(wps[0]), int(wps[1])
     field = CostToGo(graph, t)
     solve_leg(graph, s, t, aco.Params(colonies=2), np.random.default_rng(99), field=field)
-    rates, secs = [], []
+    rates, cpu_rates, secs = [], [], []
     for seed in range(runs):
+        c0 = time.thread_time()
         run = solve_leg(graph, s, t, params, np.random.default_rng(seed), field=field)
+        cpu = time.thread_time() - c0
         rates.append(run.steps / run.seconds)
+        cpu_rates.append(run.steps / max(cpu, 1e-9))
         secs.append(run.seconds)
-    return {"scene": name, "rate": median(rates), "seconds": median(secs),
-            "colonies": colonies, "ants": params.ants}
+    return {"scene": name, "rate": median(rates), "rate_cpu": median(cpu_rates),
+            "seconds": median(secs), "colonies": colonies, "ants": params.ants,
+            "points": graph.n_points}
 
 
 def bench_optimum(name: str, runs: int, astar: bool) -> dict[str, Any]:
@@ -234,11 +242,18 @@ def run(*, quick: bool = False, runs: int = 5) -> tuple[Section, dict[str, Any]]
     sec.add(table(["scene", "preset", "mode", "K", "length", "optimum", "length / optimum",
                    "gap (median leg)", "worst leg", "time", "exact preset", "time / exact",
                    "ant-steps/s", "order = HK"], rows))
-    kern = bench_kernel("paper-like", runs, PRESETS["paper"].colonies)
-    sec.add(f"Kernel throughput (paper parameters, {kern['colonies']} colonies x "
-            f"{kern['ants']} ants, first leg of `paper-like`, colonies only, one core): "
-            f"**{kern['rate'] / 1e6:.2f} M ant-steps/s** (median of {runs}; "
-            f"{fmt_s(kern['seconds'])} per leg), {kern['rate'] / 5e6:.2f}x the 5 M target.")
+    paper_colonies = PRESETS["paper"].colonies
+    kerns = [bench_kernel("paper-like", runs, paper_colonies),
+             bench_kernel("workcell20-4" if quick else "workcell50-2", min(runs, 3),
+                          paper_colonies)]
+    kern = kerns[0]
+    sec.add("Kernel throughput (paper parameters, first leg of the scene, colonies only, one "
+            "core; wall: `solve_leg`'s moves / seconds, CPU: the same moves over the thread's "
+            "CPU time): " + "; ".join(
+                f"`{k['scene']}` ({k['points']:,} points, {k['colonies']} colonies x "
+                f"{k['ants']} ants) **{k['rate'] / 1e6:.2f} M ant-steps/s** wall, "
+                f"{k['rate_cpu'] / 1e6:.2f} M/s CPU, {fmt_s(k['seconds'])} per leg"
+                for k in kerns) + ".")
 
     def find(scene: str, preset: str, mode: str) -> dict[str, Any] | None:
         return next((r for r in res if (r["scene"], r["preset"], r["mode"]) ==
@@ -251,8 +266,9 @@ def run(*, quick: bool = False, runs: int = 5) -> tuple[Section, dict[str, Any]]
     if pa:
         sec.target("paper-like, paper parameters, auto <= 2 s", pa["time"] <= 2.0,
                    fmt_s(pa["time"]))
-    sec.target(">= 5 M ant-steps/s (kernel, paper parameters)", kern["rate"] >= 5e6,
-               f"{kern['rate'] / 1e6:.2f} M/s")
+    sec.target(">= 5 M ant-steps/s (kernel, paper parameters, every kernel scene)",
+               all(k["rate"] >= 5e6 for k in kerns),
+               ", ".join(f"{k['scene']} {k['rate'] / 1e6:.2f} M/s" for k in kerns))
     dg = [r for r in res if r["preset"] == "default"]
     gaps_all = median([r["gap"] for r in dg])
     sec.target("default preset: gap <= 0.5 % (median over legs, every bench scene)",
@@ -289,7 +305,8 @@ def run(*, quick: bool = False, runs: int = 5) -> tuple[Section, dict[str, Any]]
                       "networkx A*", "Dijkstra / A*", "optimum", "A* length",
                       "straight line", "optimum / straight"], rows))
     sec.add("\n\n".join(sub))
-    extra: dict[str, Any] = {"plans": res, "kernel": kern, "optimum": opts}
+    extra: dict[str, Any] = {"plans": res, "kernel": kern, "kernels": kerns,
+                             "optimum": opts}
     ks = (2, 4) if quick else (2, 4, 8, 12)
     extra["waypoints"] = bench_waypoints(20 if quick else 50, ks, runs)
     return sec, extra
