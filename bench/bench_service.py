@@ -30,8 +30,11 @@ from typing import Any
 import httpx
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENE = json.loads((ROOT / "service" / "examples" / "paper75.json").read_text())
+EXAMPLES = ROOT / "service" / "examples"
+SCENE = json.loads((EXAMPLES / "paper75.json").read_text())
 BODY: dict[str, Any] = {"points": [1, 50], "mode": "manual", "preset": "paper", "seed": 1}
+#: a larger space: the RS010N-reach workcell (20 x 28 x 20 cells), corner to corner
+WORKCELL = json.loads((EXAMPLES / "rs010n.json").read_text())
 
 try:
     from bench.common import machine
@@ -69,17 +72,22 @@ def start_server(data: Path, port: int, workers: int) -> subprocess.Popen[bytes]
 class InProcess:
     """The same plan without the API: scene, world and grid built once."""
 
-    def __init__(self) -> None:
+    def __init__(self, doc: dict[str, Any], points: list[int] | None = None) -> None:
+        import numpy as np
+
         from geometry.grid import build_grid
         from geometry.scene import parse_scene
         from geometry.world import World
         from service.planning import PlanRequest
 
-        self.scene = parse_scene(SCENE)
+        self.scene = parse_scene(doc)
         self.world = World(self.scene)
         self.grid = build_grid(self.scene, world=self.world)
-        self.req = PlanRequest(points=tuple(BODY["points"]), mode="manual", preset="paper",
-                               seed=1)
+        if points is None:  # first and last free point
+            free = np.flatnonzero(self.grid.free)
+            points = [int(free[0]) + 1, int(free[-1]) + 1]
+        self.body = {**BODY, "points": points}
+        self.req = PlanRequest(points=tuple(points), mode="manual", preset="paper", seed=1)
         self.recorded()  # warm-up (numba)
 
     def recorded(self) -> float:
@@ -102,11 +110,12 @@ def latency(base: str, scene_id: str, runs: int, local: InProcess) -> dict[str, 
     other load on the machine hits all three alike."""
     api, rec, plain = [], [], []
     with httpx.Client(base_url=base, timeout=120) as c:
+        body = {**local.body, "scene_id": scene_id}
         for _ in range(2):
-            c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
+            c.post("/plans?wait=120", json=body)
         for _ in range(runs):
             t = time.perf_counter()
-            r = c.post("/plans?wait=120", json={**BODY, "scene_id": scene_id})
+            r = c.post("/plans?wait=120", json=body)
             api.append(time.perf_counter() - t)
             assert r.status_code == 201 and r.json()["status"] == "done", r.text
             rec.append(local.recorded())
@@ -168,7 +177,8 @@ def main() -> int:
     args = ap.parse_args()
 
     print(f"machine: {machine()}")
-    local = InProcess()
+    local = InProcess(SCENE, BODY["points"])
+    cell = InProcess(WORKCELL)
     with tempfile.TemporaryDirectory(prefix="antpath-bench-") as d:
         port = free_port()
         proc = start_server(Path(d), port, args.workers)
@@ -177,6 +187,8 @@ def main() -> int:
             scene = httpx.post(f"{base}/scenes", json=SCENE, timeout=60).json()
             lat = latency(base, scene["id"], args.runs, local)
             t_api, t_rec, t_plain = lat["api"], lat["recorded"], lat["plain"]
+            wc = httpx.post(f"{base}/scenes", json=WORKCELL, timeout=120).json()
+            lat_wc = latency(base, wc["id"], max(5, args.runs // 3), cell)
             stats = load(base, scene["id"], args.clients, args.seconds)
         finally:
             proc.send_signal(signal.SIGINT)
@@ -193,6 +205,10 @@ def main() -> int:
           f"{args.workers} workers")
     print(f"ratio API / in-process: {t_api / t_rec:.3f} (target <= 1.2); vs run_plan "
           f"{t_api / t_plain:.3f}")
+    print(f"workcell rs010n ({' x '.join(map(str, cell.grid.cells))} cells, points "
+          f"{cell.body['points'][0]} -> {cell.body['points'][1]}, preset paper): API median "
+          f"{lat_wc['api'] * 1000:.0f} ms, in-process {lat_wc['recorded'] * 1000:.0f} ms, "
+          f"ratio {lat_wc['api'] / lat_wc['recorded']:.3f}")
     p50 = f"{stats['p50'] * 1000:.0f}" if stats["p50"] else "-"
     p95 = f"{stats['p95'] * 1000:.0f}" if stats["p95"] else "-"
     print(f"load: {stats['clients']} clients for {stats['seconds']:.1f} s: {stats['plans']} "

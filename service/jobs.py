@@ -352,10 +352,6 @@ class Jobs:
             stopper.join(5)
         self.store.recover()
 
-    @property
-    def alive(self) -> int:
-        return self.workers
-
     # -------------------------------------------------------------- scenes
 
     def grid(self, content_hash: str) -> Grid:
@@ -386,7 +382,7 @@ class Jobs:
                 fut.add_done_callback(self._build_done(scene.content_hash))
             out = await asyncio.wrap_future(fut)
             if not out["ok"]:
-                raise _ProblemError(out["problem"])
+                raise ProblemError(out["problem"])
             counts = out["grid"]
         mesh_ids = tuple(ob.mesh_id for ob in scene.obstacles
                          if isinstance(ob, MeshObstacle) and ob.mesh_id)
@@ -466,7 +462,7 @@ class Jobs:
         return self.store.get_plan(plan_id)
 
 
-class _ProblemError(UserError):
+class ProblemError(UserError):
     """A worker's problem document, raised again in the API process."""
 
     def __init__(self, doc: dict[str, Any]) -> None:
@@ -474,5 +470,3 @@ class _ProblemError(UserError):
                          status=int(doc.get("status", 422)))
         self.doc = doc
 
-
-ProblemError = _ProblemError
