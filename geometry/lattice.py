@@ -12,6 +12,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._threads import threads_for
+
 __all__ = [
     "CONNECTIVITIES",
     "cell_indices",
@@ -236,9 +238,11 @@ def move_table(cells: tuple[int, int, int], connectivity: str) -> NDArray[np.int
         raise ValueError(f"unknown connectivity {connectivity!r}")
     nx, ny, nz = (int(c) for c in cells)
     # Strategy: one numba pass writes every row already compacted (no (N, slots) staging).
-    if connectivity == "paper":
-        return _paper_table(nx, ny, nz, np.asarray(_PAPER_PLANE, np.int64))
-    return _lattice_table(nx, ny, nz, np.asarray(_offsets(connectivity), np.int64))
+    width = 9 * nz if connectivity == "paper" else 1 + len(_offsets(connectivity))
+    with threads_for(2.0 * nx * ny * nz * width):
+        if connectivity == "paper":
+            return _paper_table(nx, ny, nz, np.asarray(_PAPER_PLANE, np.int64))
+        return _lattice_table(nx, ny, nz, np.asarray(_offsets(connectivity), np.int64))
 
 
 @nb.njit(cache=True, parallel=True)
@@ -274,8 +278,9 @@ def safety_values(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.
         ``v`` counts the point's neighbours in ``mov`` (the point itself not counted), ``u``
         how many of them are obstacles. A point without neighbours gets 1.
     """
-    return _safety(np.ascontiguousarray(mov, np.int32),
-                   np.ascontiguousarray(obs).astype(np.uint8, copy=False))
+    with threads_for(2.0 * mov.size):
+        return _safety(np.ascontiguousarray(mov, np.int32),
+                       np.ascontiguousarray(obs).astype(np.uint8, copy=False))
 
 
 @nb.njit(cache=True, parallel=True)
@@ -306,5 +311,6 @@ def endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.
         True where the row's point and the column's point are free; column 0 and padding
         False.
     """
-    return _endpoint_mask(np.ascontiguousarray(mov, np.int32),
-                          np.ascontiguousarray(obs).astype(np.uint8, copy=False))
+    with threads_for(2.0 * mov.size):
+        return _endpoint_mask(np.ascontiguousarray(mov, np.int32),
+                              np.ascontiguousarray(obs).astype(np.uint8, copy=False))

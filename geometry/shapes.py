@@ -20,6 +20,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._threads import threads_for
+
 __all__ = ["TriangleBins", "close_open_boundary", "inside_parity", "point_query",
            "segment_hits"]
 
@@ -394,9 +396,10 @@ def point_query(bins: TriangleBins, p: NDArray[np.float64], *, box: bool,
         Distance to the nearest triangle, capped at ``bins.reach``; for hit points an upper
         bound only.
     """
-    return _point_query(np.ascontiguousarray(p, np.float64), bins.tris, bins.tri_lo,
-                        bins.tri_hi, bins.origin, bins.size, bins.dims, bins.start,
-                        bins.items, bins.reach, box, np.asarray(h, np.float64), rho, tol)
+    with threads_for(100.0 * len(p)):
+        return _point_query(np.ascontiguousarray(p, np.float64), bins.tris, bins.tri_lo,
+                            bins.tri_hi, bins.origin, bins.size, bins.dims, bins.start,
+                            bins.items, bins.reach, box, np.asarray(h, np.float64), rho, tol)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -474,11 +477,12 @@ def segment_hits(bins: TriangleBins, a: NDArray[np.float64], b: NDArray[np.float
     (M,) bool
         True where the swept tool touches a triangle.
     """
-    return _segment_hits(np.ascontiguousarray(a, np.float64),
-                         np.ascontiguousarray(b, np.float64), bins.tris, bins.tri_lo,
-                         bins.tri_hi, bins.nrm, bins.off, bins.origin, bins.size, bins.dims,
-                         bins.start,
-                         bins.items, box, np.asarray(h, np.float64), rho, tol)
+    with threads_for(5000.0 * len(a)):
+        return _segment_hits(np.ascontiguousarray(a, np.float64),
+                             np.ascontiguousarray(b, np.float64), bins.tris, bins.tri_lo,
+                             bins.tri_hi, bins.nrm, bins.off, bins.origin, bins.size,
+                             bins.dims, bins.start, bins.items, box, np.asarray(h, np.float64),
+                             rho, tol)
 
 
 # --------------------------------------------------------------------------- inside
@@ -534,6 +538,88 @@ def _parity(p: NDArray[np.float64], tris: NDArray[np.float64], u: int, v: int, w
     return inside, degenerate
 
 
+@nb.njit(cache=True, parallel=True)
+def _parity_runs(p: NDArray[np.float64], bounds: NDArray[np.int64], tris: NDArray[np.float64],
+                 u: int, v: int, w: int, origin: NDArray[np.float64], size: float,
+                 dims: NDArray[np.int64], start: NDArray[np.int64], items: NDArray[np.int32],
+                 eps: float) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """:func:`_parity` for points grouped in runs sharing one ray line (equal u, v).
+
+    The line's crossings are found once per run; each point then counts those above it.
+    Same decisions as :func:`_parity` point by point.
+    """
+    m = p.shape[0]
+    inside = np.zeros(m, np.bool_)
+    degenerate = np.zeros(m, np.bool_)
+    for r in nb.prange(bounds.size - 1):
+        r0, r1 = bounds[r], bounds[r + 1]
+        pu, pv = p[r0, u], p[r0, v]
+        ju = int(math.floor((pu - origin[0]) / size))
+        jv = int(math.floor((pv - origin[1]) / size))
+        if ju < 0 or jv < 0 or ju >= dims[0] or jv >= dims[1]:
+            continue
+        j = ju * dims[1] + jv
+        zs = np.empty(start[j + 1] - start[j])
+        nzs = 0
+        graze = False
+        for k in range(start[j], start[j + 1]):
+            t = tris[items[k]]
+            au, av = t[0, u] - pu, t[0, v] - pv
+            bu, bv = t[1, u] - pu, t[1, v] - pv
+            cu, cv = t[2, u] - pu, t[2, v] - pv
+            area = (bu - au) * (cv - av) - (bv - av) * (cu - au)
+            if area == 0.0:
+                continue
+            w0 = bu * cv - bv * cu
+            w1 = cu * av - cv * au
+            w2 = au * bv - av * bu
+            l0 = math.hypot(cu - bu, cv - bv)
+            l1 = math.hypot(au - cu, av - cv)
+            l2 = math.hypot(bu - au, bv - av)
+            if area > 0.0:
+                ok = w0 >= 0.0 and w1 >= 0.0 and w2 >= 0.0
+            else:
+                ok = w0 <= 0.0 and w1 <= 0.0 and w2 <= 0.0
+            if not ok:
+                continue
+            if abs(w0) <= eps * l0 or abs(w1) <= eps * l1 or abs(w2) <= eps * l2:
+                graze = True
+                break
+            zs[nzs] = (w0 * t[0, w] + w1 * t[1, w] + w2 * t[2, w]) / area
+            nzs += 1
+        for i in range(r0, r1):
+            if graze:
+                degenerate[i] = True
+                continue
+            pw = p[i, w]
+            crossings = 0
+            for k in range(nzs):
+                if abs(zs[k] - pw) <= eps:
+                    degenerate[i] = True
+                    break
+                if zs[k] > pw:
+                    crossings += 1
+            inside[i] = crossings % 2 == 1
+    return inside, degenerate
+
+
+def _parity_grouped(p: NDArray[np.float64], tris: NDArray[np.float64],
+                    ab: _AxisBins, eps: float) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """Group the points by their ray line (exact u, v), run :func:`_parity_runs`."""
+    order = np.lexsort((p[:, ab.v], p[:, ab.u]))
+    q = np.ascontiguousarray(p[order])
+    change = (q[1:, ab.u] != q[:-1, ab.u]) | (q[1:, ab.v] != q[:-1, ab.v])
+    bounds = np.concatenate([[0], np.flatnonzero(change) + 1, [len(q)]]).astype(np.int64)
+    with threads_for(500.0 * len(q)):
+        ins, deg = _parity_runs(q, bounds, tris, ab.u, ab.v, ab.w, ab.origin, ab.size,
+                                ab.dims, ab.start, ab.items, eps)
+    inside = np.empty(len(p), bool)
+    degenerate = np.empty(len(p), bool)
+    inside[order] = ins
+    degenerate[order] = deg
+    return inside, degenerate
+
+
 class _AxisBins:
     """2D bins of triangles projected along one axis (for the ray test)."""
 
@@ -581,8 +667,8 @@ def inside_parity(tris: NDArray[np.float64], p: NDArray[np.float64], *,
     for ab in axis_bins:
         if todo.size == 0:
             break
-        inside, deg = _parity(np.ascontiguousarray(p[todo]), tris, ab.u, ab.v, ab.w,
-                              ab.origin, ab.size, ab.dims, ab.start, ab.items, eps)
+        # Strategy: points sharing a ray line (grid columns) share its crossings.
+        inside, deg = _parity_grouped(np.ascontiguousarray(p[todo]), tris, ab, eps)
         out[todo[~deg]] = inside[~deg]
         todo = todo[deg]
     out[todo] = True

@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, cKDTree
 
 from geometry import shapes
+from geometry._threads import threads_for
 from geometry.lattice import point_coordinates
 from geometry.scene import (
     BoxObstacle,
@@ -102,7 +103,8 @@ class _Convex:
         self.tol = tol
 
     def margin(self, p: F64) -> F64:
-        return _prim_margin(self.code, self.prm, np.ascontiguousarray(p, np.float64))
+        with threads_for(10.0 * len(p)):
+            return _prim_margin(self.code, self.prm, np.ascontiguousarray(p, np.float64))
 
     def blocked(self, p: F64) -> B:
         return self.margin(p) <= self.tol
@@ -115,8 +117,9 @@ class _Convex:
         # Strategy: golden-section search on the convex g(a + t(b-a)) per segment (numba);
         # the bracket keeps a minimiser, and the Lipschitz bound over the final bracket
         # proves clearance.
-        return _prim_hits(self.code, self.prm, np.ascontiguousarray(a, np.float64),
-                          np.ascontiguousarray(b, np.float64), self.tol)
+        with threads_for(2000.0 * len(a)):
+            return _prim_hits(self.code, self.prm, np.ascontiguousarray(a, np.float64),
+                              np.ascontiguousarray(b, np.float64), self.tol)
 
 
 # primitive codes of _prim_g (tool x obstacle); prm layouts in _primitive
@@ -318,11 +321,11 @@ class _Mesh:
 
     def blocked_margin(self, p: F64, skip: B | None = None) -> tuple[B, F64]:
         hit, dist = self._query(p)
-        margin = np.where(hit, -1.0, dist - self.rho)
-        cand = ~hit & np.all((p >= self.lo) & (p <= self.hi), axis=1)
-        if skip is not None:
-            cand &= ~skip
-        cand = np.flatnonzero(cand)
+        if skip is None:
+            skip = np.zeros(len(p), bool)
+        with threads_for(5.0 * len(p)):
+            margin, inbox = _mesh_post(p, hit, dist, self.lo, self.hi, self.rho, skip)
+        cand = np.flatnonzero(inbox)
         if cand.size:
             hit[cand] = shapes.inside_parity(self.tris, p[cand], axis_bins=self.axis_bins,
                                              eps=self.eps)
@@ -478,12 +481,10 @@ class World:
         # runs only where no earlier part blocked the point.
         for part in self.parts:
             hit, q = part.blocked_margin(p, out)
-            out |= hit
-            np.minimum(m, q, out=m)
+            # a point this part blocks never starts a checked move; margins above
+            # min(cap, band) are left out (MarginBands.floor stands for them)
+            k = _fold(out, m, hit, q, band, part.cap)
             if band > 0:
-                # a point this part blocks never starts a checked move; margins above
-                # min(cap, band) are left out (MarginBands.floor stands for them)
-                k = np.flatnonzero((q <= band) & (q < part.cap) & ~hit)
                 near.append(k)
                 vals.append(q[k])
         m[out] = -1.0
@@ -525,7 +526,8 @@ class World:
         # (state 1 free, 0 not), marks the rest ambiguous (2 on the lower-numbered end, 3 on
         # its twin); only those reach the exact tests, once per undirected pair, and the
         # verdict is written to both entries by scanning the twin's row.
-        state, longest = _move_states(mov, free, margin, points, 2.0 * self.tol)
+        with threads_for(3.0 * mov.size):
+            state, longest = _move_states(mov, free, margin, points, 2.0 * self.tol)
         src, col, pairs = _ambiguous(state)
         if src.size:
             dst = mov[src, col].astype(np.int64) - 1
@@ -537,8 +539,10 @@ class World:
                 ok = self._edges_banded(points, src, dst, bands)
             else:
                 ok = self._edges_between(points, src, dst, margin[src], margin[dst])
-            _mirror(state, mov, src, col, ok)
-        _resolve_rest(state)
+            with threads_for(30.0 * src.size):
+                _mirror(state, mov, src, col, ok)
+        with threads_for(1.0 * state.size):
+            _resolve_rest(state)
         return state.view(np.bool_), int(pairs), int(src.size)
 
     def _edges_banded(self, points: F64, src: NDArray[np.int64], dst: NDArray[np.int64],
@@ -550,8 +554,9 @@ class World:
         the exact tests. Up to that rounding the decisions equal :meth:`_edges` part by
         part.
         """
-        seg, part, qa, qb = _banded_checks(src, dst, points, 2.0 * self.tol, bands.floor,
-                                           bands.ptr, bands.part, bands.val)
+        with threads_for(100.0 * src.size):
+            seg, part, qa, qb = _banded_checks(src, dst, points, 2.0 * self.tol, bands.floor,
+                                               bands.ptr, bands.part, bands.val)
         free = np.ones(len(src), bool)
         if seg.size == 0:
             return free
@@ -813,6 +818,50 @@ class MarginBands:
         val = np.concatenate(vals) if vals else np.zeros(0)
         ptr, part, val = _csr_by_point(n, idx, part, val)
         return MarginBands(band, floor, ptr, part, val)
+
+
+@nb.njit(cache=True, parallel=True)
+def _mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.float64],
+               lo: NDArray[np.float64], hi: NDArray[np.float64], rho: float,
+               skip: NDArray[np.bool_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Margin (-1 where hit, else dist - rho) and the ray-test candidates.
+
+    Candidates are the points not hit, not skipped and inside the mesh's bounding box.
+    """
+    n = p.shape[0]
+    margin = np.empty(n)
+    inbox = np.empty(n, np.bool_)
+    for i in nb.prange(n):
+        margin[i] = -1.0 if hit[i] else dist[i] - rho
+        ok = not hit[i] and not skip[i]
+        for c in range(3):
+            ok = ok and lo[c] <= p[i, c] <= hi[c]
+        inbox[i] = ok
+    return margin, inbox
+
+
+@nb.njit(cache=True)
+def _fold(out: NDArray[np.bool_], m: NDArray[np.float64], hit: NDArray[np.bool_],
+          q: NDArray[np.float64], band: float, cap: float) -> NDArray[np.int64]:
+    """Fold one part in: ``out |= hit``, ``m = min(m, q)``; the band entries to keep.
+
+    Returns the points with ``q <= band``, ``q < cap`` and not hit (none when band is 0).
+    """
+    count = 0
+    for i in range(out.size):
+        out[i] = out[i] or hit[i]
+        if q[i] < m[i]:
+            m[i] = q[i]
+        if band > 0 and q[i] <= band and q[i] < cap and not hit[i]:
+            count += 1
+    idx = np.empty(count, np.int64)
+    k = 0
+    if band > 0:
+        for i in range(out.size):
+            if q[i] <= band and q[i] < cap and not hit[i]:
+                idx[k] = i
+                k += 1
+    return idx
 
 
 @nb.njit(cache=True)
