@@ -295,6 +295,32 @@ class PlanList(BaseModel):
     total: int
 
 
+# ---------------------------------------------------------------------------- runs
+
+
+class RunItem(BaseModel):
+    id: str
+    status: str
+    scene_id: str
+    mode: str | None = None
+    preset: str | None = None
+    seed: int | None = None
+    waypoints: int
+    size: int
+    created: float
+    recording: str
+
+
+class RunList(BaseModel):
+    items: list[RunItem]
+    total: int
+
+
+class ReplayOut(BaseModel):
+    summary: dict[str, Any]
+    verify: dict[str, Any] | None = None
+
+
 # ---------------------------------------------------------------------------- misc
 
 

@@ -36,6 +36,9 @@ from service.api_models import (
     PlanList,
     PlanOut,
     Progress,
+    ReplayOut,
+    RunItem,
+    RunList,
     SceneIn,
     SceneList,
     SceneOut,
@@ -390,6 +393,39 @@ async def get_plan_waypoints_txt(request: Request, plan_id: IdPath) -> PlainText
 async def get_plan_waypoints_csv(request: Request, plan_id: IdPath) -> PlainTextResponse:
     return PlainTextResponse(path_lines(_state(request)[0].get_plan(plan_id), csv=True),
                              media_type="text/csv")
+
+
+@runs.get("", operation_id="list_runs", response_model=RunList,
+          responses=openapi_responses())
+async def list_runs(request: Request, limit: Limit = 50, offset: Offset = 0) -> RunList:
+    store, _ = _state(request)
+    rows, total = store.list_runs(limit, offset)
+    return RunList(items=[run_item(store, r) for r in rows], total=total)
+
+
+@runs.post("/replay", operation_id="replay_run", response_model=ReplayOut,
+           summary="Summarise an uploaded MCAP recording; verify=true re-runs it",
+           openapi_extra=_UPLOAD_BODY, responses=openapi_responses(400, 413))
+async def replay_run(request: Request, verify: bool = False) -> ReplayOut:
+    _, data = await read_upload(request, "run.mcap")
+    return await asyncio.to_thread(replay_document, data, verify)
+
+
+def run_item(store: Store, row: PlanRow) -> RunItem:
+    req = row.request
+    targets = req.get("waypoints") or req.get("points") or []
+    return RunItem(id=row.id, status=row.status, scene_id=row.scene_id, mode=req.get("mode"),
+                   preset=req.get("preset"), seed=(row.result or {}).get("seed", req.get("seed")),
+                   waypoints=len(targets), size=store.run_path(row.id).stat().st_size,
+                   created=row.created, recording=f"/runs/{row.id}.mcap")
+
+
+def replay_document(data: bytes, verify: bool) -> ReplayOut:
+    from service.replay import read_run, verify_run
+
+    summary = read_run(data)
+    report = verify_run(summary).to_doc() if verify else None
+    return ReplayOut(summary=summary.to_doc(), verify=report)
 
 
 @runs.get("/{plan_id}.mcap", operation_id="get_run_recording", response_class=Response,

@@ -335,6 +335,13 @@ class Store:
         total = self._query("SELECT COUNT(*) FROM plans")[0][0]
         return [_plan(r) for r in rows], int(total)
 
+    def list_runs(self, limit: int, offset: int) -> tuple[list[PlanRow], int]:
+        """Finished plans that have a recording, newest first."""
+        rows = self._query("SELECT * FROM plans WHERE status IN ('done','failed','cancelled') "
+                           "ORDER BY seq DESC")
+        recorded = [_plan(r) for r in rows if self.run_path(r["id"]).is_file()]
+        return recorded[offset:offset + limit], len(recorded)
+
     def start_plan(self, plan_id: str) -> bool:
         """queued -> running, unless cancelled meanwhile; True when the worker may run."""
         with self._tx() as db:
