@@ -267,3 +267,43 @@ def test_create_scene_never_5xx(client: TestClient, doc: Any) -> None:
 def test_fuzz_budget(client: TestClient) -> None:
     """The service is healthy after the fuzzing."""
     assert client.get("/healthz").json()["status"] == "ok"
+
+
+# ----------------------------------------------------------------------------- recordings
+
+
+@pytest.fixture(scope="module")
+def recording() -> bytes:
+    import io
+
+    from geometry.grid import build_grid
+    from service.planning import PlanRequest, execute_plan
+
+    scene = parse_scene({**corpus.W, "obstacles": [{"box": {"min": [1.2, 1.2, 1.2],
+                                                            "max": [2.8, 2.8, 2.8]}}]})
+    buf = io.BytesIO()
+    execute_plan(scene, build_grid(scene), PlanRequest(points=(1, 64), seed=1,
+                                                       params={"colonies": 2, "ants": 3}),
+                 mcap=buf)
+    return buf.getvalue()
+
+
+@settings(FUZZ, max_examples=200)
+@given(cuts=st.lists(st.tuples(st.integers(0, 10**7), st.integers(0, 255)), min_size=1,
+                     max_size=4), truncate=st.integers(0, 10**7) | st.none())
+def test_read_run_raises_only_user_errors(recording: bytes, cuts: list[tuple[int, int]],
+                                          truncate: int | None) -> None:
+    from service.errors import UserError
+    from service.replay import read_run
+
+    data = bytearray(recording)
+    for at, value in cuts:
+        data[at % len(data)] = value
+    if truncate is not None:
+        data = data[: truncate % len(data)]
+    try:
+        run = read_run(bytes(data))
+    except UserError as exc:
+        assert str(exc)
+        return
+    assert run.request["seed"] == 1 or run.request is not None
