@@ -123,7 +123,7 @@ def run(*, quick: bool = False, runs: int = 5) -> tuple[Section, list[dict[str, 
     sizes = (20, 50) if quick else (20, 50, 100, 150)
     results = []
     for n in sizes:
-        budget = 60.0 if quick else (240.0 if n >= 150 else 150.0)
+        budget = 60.0 if quick else 300.0
         t = time.perf_counter()
         d = measure(n, 1 if quick else runs, 1 if quick else runs, budget)
         d["wall"] = time.perf_counter() - t

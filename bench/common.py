@@ -137,6 +137,8 @@ class RssSampler:
 
     def peak(self, t0: float = float("-inf"), t1: float = float("inf")) -> float:
         xs = [m for t, m in self.samples if t0 <= t <= t1]
+        if not xs:  # a stage shorter than the period: the last sample before it
+            xs = [m for t, m in self.samples if t <= t0][-1:] or [m for _, m in self.samples]
         return max(xs) if xs else float("nan")
 
 
