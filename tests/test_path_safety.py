@@ -560,3 +560,22 @@ def test_oracle_flags_something() -> None:
     if len(_ORACLE_HITS) < 20:
         pytest.skip("run with the cross-check")
     assert sum(_ORACLE_HITS) >= 40
+
+
+def test_replay_verify_catches_a_tampered_recorded_path() -> None:
+    """A recording whose result was edited to cross the wall: ``verify_run`` re-plans from
+    the file and reports the difference (plain ``read_run`` shows what was recorded)."""
+    from service.recording import mcap_bytes
+    from service.replay import read_run, verify_run
+
+    scene = parse_scene(WALL)
+    grid = build_grid(scene)
+    request = _wall_request()
+    honest = run_plan(scene, grid, request)
+    tampered = dict(honest, waypoints=[list(ENDS[0]), list(ENDS[1])])
+    assert not World(scene).certify(np.asarray(tampered["waypoints"])).safe
+    data = mcap_bytes(scene, grid, request, tampered)
+    assert read_run(data).result["waypoints"] == tampered["waypoints"]
+    report = verify_run(data)
+    assert not report.identical
+    assert any(d.startswith("waypoints") for d in report.differences), report.differences
