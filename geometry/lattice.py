@@ -89,10 +89,16 @@ def point_coordinates(lo: NDArray[np.float64], hi: NDArray[np.float64],
     (N, 3) float64
         The centre of gravity of each prism.
     """
+    lo = np.asarray(lo, np.float64)
     pitch = (np.asarray(hi, np.float64) - lo) / np.asarray(cells, np.float64)
-    cx, cy, cz = cell_indices(cells)
-    idx = np.stack([cx, cy, cz], axis=1).astype(np.float64)
-    return np.asarray(lo, np.float64) + (idx + 0.5) * pitch
+    nx, ny, nz = cells
+    # Strategy: broadcast each axis' centres into the (ny, nz, nx) point layout (the same
+    # arithmetic as lo + (index + 0.5) * pitch per element, without index arrays).
+    out = np.empty((ny, nz, nx, 3))
+    out[..., 0] = lo[0] + (np.arange(nx, dtype=np.float64) + 0.5) * pitch[0]
+    out[..., 1] = (lo[1] + (np.arange(ny, dtype=np.float64) + 0.5) * pitch[1])[:, None, None]
+    out[..., 2] = (lo[2] + (np.arange(nz, dtype=np.float64) + 0.5) * pitch[2])[None, :, None]
+    return out.reshape(-1, 3)
 
 
 def node_coordinates(lo: NDArray[np.float64], hi: NDArray[np.float64],

@@ -327,6 +327,10 @@ class TriangleBins:
         ok = length > 1e-300
         self.nrm = np.where(ok[:, None], n / np.where(ok, length, 1.0)[:, None], 0.0)
         self.off = np.einsum("ij,ij->i", self.nrm, self.tris[:, 0])
+        # bounding spheres (centroid, farthest vertex, grown by a relative 1e-12)
+        self.ctr = self.tris.mean(axis=1)
+        rad = np.linalg.norm(self.tris - self.ctr[:, None, :], axis=2).max(axis=1)
+        self.rad = rad * (1 + 1e-12) + 1e-300
 
 
 @nb.njit(cache=True, parallel=True)
@@ -406,6 +410,7 @@ def point_query(bins: TriangleBins, p: NDArray[np.float64], *, box: bool,
 def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[np.float64],
                   tlo: NDArray[np.float64], thi: NDArray[np.float64],
                   nrm: NDArray[np.float64], off: NDArray[np.float64],
+                  ctr: NDArray[np.float64], rad: NDArray[np.float64],
                   origin: NDArray[np.float64], size: float, dims: NDArray[np.int64],
                   start: NDArray[np.int64], items: NDArray[np.int32], box: bool,
                   h: NDArray[np.float64], rho: float, tol: float) -> NDArray[np.bool_]:
@@ -413,6 +418,9 @@ def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[
     hit = np.zeros(m, np.bool_)
     r2 = (rho + tol) ** 2
     grow = h + tol if box else np.full(3, rho + tol)
+    # the tool's reach from its centre (box: half-diagonal), with slack for rounding
+    sreach = (math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) if box else rho) * (
+        1 + 1e-12) + 3.0 * tol
     for i in nb.prange(m):
         pa = a[i]
         pb = b[i]
@@ -422,6 +430,9 @@ def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[
         if jx < 0 or jy < 0 or jz < 0 or jx >= dims[0] or jy >= dims[1] or jz >= dims[2]:
             continue
         j = (jx * dims[1] + jy) * dims[2] + jz
+        dx, dy, dz = pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]
+        dd = dx * dx + dy * dy + dz * dz
+        inv = 1.0 / dd if dd > 0.0 else 0.0
         for k in range(start[j], start[j + 1]):
             t = items[k]
             out = False
@@ -441,6 +452,14 @@ def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[
             da = nrm[t, 0] * pa[0] + nrm[t, 1] * pa[1] + nrm[t, 2] * pa[2] - off[t]
             db = nrm[t, 0] * pb[0] + nrm[t, 1] * pb[1] + nrm[t, 2] * pb[2] - off[t]
             if (da > lim and db > lim) or (da < -lim and db < -lim):
+                continue
+            # bounding-sphere reject: the segment stays farther than rad + reach from it
+            cx, cy, cz = ctr[t, 0] - pa[0], ctr[t, 1] - pa[1], ctr[t, 2] - pa[2]
+            tt = (cx * dx + cy * dy + cz * dz) * inv
+            tt = 0.0 if tt < 0.0 else (1.0 if tt > 1.0 else tt)
+            ex, ey, ez = cx - tt * dx, cy - tt * dy, cz - tt * dz
+            lim2 = rad[t] + sreach
+            if ex * ex + ey * ey + ez * ez > lim2 * lim2:
                 continue
             if box:
                 found = _swept_box_hits(pa, pb, h, tris[t], tol)
@@ -480,7 +499,8 @@ def segment_hits(bins: TriangleBins, a: NDArray[np.float64], b: NDArray[np.float
     with threads_for(5000.0 * len(a)):
         return _segment_hits(np.ascontiguousarray(a, np.float64),
                              np.ascontiguousarray(b, np.float64), bins.tris, bins.tri_lo,
-                             bins.tri_hi, bins.nrm, bins.off, bins.origin, bins.size,
+                             bins.tri_hi, bins.nrm, bins.off, bins.ctr, bins.rad,
+                             bins.origin, bins.size,
                              bins.dims, bins.start, bins.items, box, np.asarray(h, np.float64),
                              rho, tol)
 

@@ -191,20 +191,25 @@ def _prim_hits(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
         x2 = lo + phi * (hi - lo)
         f1 = _prim_at(code, prm, pa, d, x1)
         f2 = _prim_at(code, prm, pa, d, x2)
-        best = min(min(f1, f2), min(_prim_at(code, prm, pa, d, 0.0),
-                                    _prim_g(code, prm, b[i, 0], b[i, 1], b[i, 2])))
+        flo = _prim_at(code, prm, pa, d, 0.0)
+        fhi = _prim_g(code, prm, b[i, 0], b[i, 1], b[i, 2])
+        best = min(min(f1, f2), min(flo, fhi))
         for _ in range(64):
             if f1 < f2:
-                hi = x2
+                hi, fhi = x2, f2
                 x2, f2 = x1, f1
                 x1 = hi - phi * (hi - lo)
                 f1 = _prim_at(code, prm, pa, d, x1)
             else:
-                lo = x1
+                lo, flo = x1, f1
                 x1, f1 = x2, f2
                 x2 = lo + phi * (hi - lo)
                 f2 = _prim_at(code, prm, pa, d, x2)
             best = min(best, min(f1, f2))
+            # early exits that cannot change the verdict: touching (best only decreases),
+            # or the Lipschitz bound over the bracket (which keeps a minimiser) clears tol
+            if best <= tol or min(flo, fhi) - length * (hi - lo) > tol:
+                break
         ends = min(_prim_at(code, prm, pa, d, lo), _prim_at(code, prm, pa, d, hi))
         lower = ends - length * (hi - lo)
         out[i] = best <= tol or lower <= tol
