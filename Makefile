@@ -25,6 +25,7 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install -q -c constraints.txt 'ompl==2.0.1'
 	$(BIN)/python -m bench
 
 openapi: $(STAMP)
