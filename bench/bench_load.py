@@ -320,6 +320,7 @@ class LoadReport:
     rss_end_mib: float
     rss_peak_mib: float
     rss_growth_mib: float
+    rss_timeline_mib: list[float]
 
     def to_doc(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -377,7 +378,9 @@ def run_load(url: str, server: Server | None, *, clients: int, seconds: float,
         requests=total, throughput=total / elapsed, errors=tally.unexpected,
         provoked_4xx=tally.provoked_4xx, rss_start_mib=rss[0] / MiB,
         rss_warm_mib=warm[0] / MiB, rss_end_mib=rss[-1] / MiB, rss_peak_mib=max(rss) / MiB,
-        rss_growth_mib=(rss[-1] - warm[0]) / MiB)
+        rss_growth_mib=(rss[-1] - warm[0]) / MiB,
+        rss_timeline_mib=[round(rss[min(len(rss) - 1, i * len(rss) // 10)] / MiB)
+                          for i in range(10)] + [round(rss[-1] / MiB)])
 
 
 def format_report(r: LoadReport, bound: float) -> str:
@@ -387,6 +390,7 @@ def format_report(r: LoadReport, bound: float) -> str:
              f"{r.rss_warm_mib:.0f} MiB, end {r.rss_end_mib:.0f} MiB, peak "
              f"{r.rss_peak_mib:.0f} MiB; growth {r.rss_growth_mib:+.0f} MiB "
              f"(bound {bound:.0f} MiB)",
+             f"RSS every tenth of the run (MiB): {r.rss_timeline_mib}",
              "", "| request | count | p50 ms | p95 ms |", "|---|---:|---:|---:|"]
     for k, n in r.counts.items():
         lines.append(f"| {k} | {n} | {r.p50_ms[k]:.1f} | {r.p95_ms[k]:.1f} |")
