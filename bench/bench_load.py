@@ -25,7 +25,6 @@ Exit status 1 when an error occurred or memory grew past the bound. :class:`Serv
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import os
 import random

@@ -266,7 +266,7 @@ def test_chunked_upload_over_real_sockets(tmp_path: Path) -> None:
             try:
                 s.sendall(chunk)
                 sent += len(chunk)
-            except (BrokenPipeError, ConnectionResetError, TimeoutError, socket.timeout):
+            except (BrokenPipeError, ConnectionResetError, TimeoutError):
                 pass
             try:
                 got = s.recv(65536)
@@ -274,7 +274,7 @@ def test_chunked_upload_over_real_sockets(tmp_path: Path) -> None:
                     reply += got
                     break
                 break
-            except (TimeoutError, socket.timeout, BlockingIOError):
+            except (TimeoutError, BlockingIOError):
                 continue
             except ConnectionResetError:
                 break
