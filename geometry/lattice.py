@@ -190,12 +190,12 @@ def _lattice_table(nx: int, ny: int, nz: int, offs: NDArray[np.int64]) -> NDArra
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _paper_table(nx: int, ny: int, nz: int, plane: NDArray[np.int64]) -> NDArray[np.int32]:
     """Section 2.1.2's rows: self, in-plane neighbours, then 9 columns over the other planes."""
     n = nx * ny * nz
     out = np.empty((n, 9 * nz), np.int32)
-    for i in nb.prange(n):
+    for i in range(n):
         cx = i % nx
         cz = (i // nx) % nz
         cy = i // (nx * nz)
@@ -289,11 +289,11 @@ def safety_values(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.
                        np.ascontiguousarray(obs).astype(np.uint8, copy=False))
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.bool_]:
     n, width = mov.shape
     out = np.empty((n, width), np.bool_)
-    for i in nb.prange(n):
+    for i in range(n):
         out[i, 0] = False
         for c in range(1, width):
             j = mov[i, c]
@@ -317,6 +317,5 @@ def endpoint_mask(mov: NDArray[np.int32], obs: NDArray[np.uint8]) -> NDArray[np.
         True where the row's point and the column's point are free; column 0 and padding
         False.
     """
-    with threads_for(2.0 * mov.size):
-        return _endpoint_mask(np.ascontiguousarray(mov, np.int32),
-                              np.ascontiguousarray(obs).astype(np.uint8, copy=False))
+    return _endpoint_mask(np.ascontiguousarray(mov, np.int32),
+                          np.ascontiguousarray(obs).astype(np.uint8, copy=False))

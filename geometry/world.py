@@ -328,8 +328,7 @@ class _Mesh:
         hit, dist = self._query(p)
         if skip is None:
             skip = np.zeros(len(p), bool)
-        with threads_for(5.0 * len(p)):
-            margin, inbox = _mesh_post(p, hit, dist, self.lo, self.hi, self.rho, skip)
+        margin, inbox = _mesh_post(p, hit, dist, self.lo, self.hi, self.rho, skip)
         cand = np.flatnonzero(inbox)
         if cand.size:
             hit[cand] = shapes.inside_parity(self.tris, p[cand], axis_bins=self.axis_bins,
@@ -544,10 +543,8 @@ class World:
                 ok = self._edges_banded(points, src, dst, bands)
             else:
                 ok = self._edges_between(points, src, dst, margin[src], margin[dst])
-            with threads_for(30.0 * src.size):
-                _mirror(state, mov, src, col, ok)
-        with threads_for(1.0 * state.size):
-            _resolve_rest(state)
+            _mirror(state, mov, src, col, ok)
+        _resolve_rest(state)
         return state.view(np.bool_), int(pairs), int(src.size)
 
     def _edges_banded(self, points: F64, src: NDArray[np.int64], dst: NDArray[np.int64],
@@ -825,7 +822,7 @@ class MarginBands:
         return MarginBands(band, floor, ptr, part, val)
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.float64],
                lo: NDArray[np.float64], hi: NDArray[np.float64], rho: float,
                skip: NDArray[np.bool_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
@@ -836,7 +833,7 @@ def _mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.
     n = p.shape[0]
     margin = np.empty(n)
     inbox = np.empty(n, np.bool_)
-    for i in nb.prange(n):
+    for i in range(n):
         margin[i] = -1.0 if hit[i] else dist[i] - rho
         ok = not hit[i] and not skip[i]
         for c in range(3):
@@ -987,11 +984,11 @@ def _ambiguous(state: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.
     return src, col, pairs // 2
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.int64],
             col: NDArray[np.int64], ok: NDArray[np.bool_]) -> None:
     width = mov.shape[1]
-    for k in nb.prange(src.size):
+    for k in range(src.size):
         i = src[k]
         v = np.uint8(1) if ok[k] else np.uint8(0)
         state[i, col[k]] = v
@@ -1002,11 +999,11 @@ def _mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.in
                 break
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _resolve_rest(state: NDArray[np.uint8]) -> None:
     # a twin that was never mirrored (only if the table were not symmetric) stays not allowed
     n, width = state.shape
-    for i in nb.prange(n):
+    for i in range(n):
         for c in range(width):
             if state[i, c] > 1:
                 state[i, c] = 0
