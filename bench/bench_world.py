@@ -44,7 +44,9 @@ def worker(n: int, runs: int, anchor_runs: int, budget: float) -> dict[str, Any]
     from bench import scenes
     from geometry.grid import build_grid
 
+    t = time.perf_counter()
     build_grid(scenes.workcell(8))  # warm-up: numba cache, FCL/trimesh imports
+    first_call = time.perf_counter() - t  # the cold first call (cache load or compile)
     gc.collect()
     base = rss_mb()
     t = time.perf_counter()
@@ -88,7 +90,8 @@ def worker(n: int, runs: int, anchor_runs: int, budget: float) -> dict[str, Any]
         a_peak = max(a_peak, smp.peak() - base)
         if r + 1 < anchor_runs and (time.perf_counter() - t_all) / (r + 1) * (r + 2) > budget / 2:
             break
-    return {"n": n, "parse": parse, "base_rss": base, "triangles": info["triangles"],
+    return {"n": n, "parse": parse, "first_call": first_call, "base_rss": base,
+            "triangles": info["triangles"],
             "kinds": info["kinds"], "runs": len(rows), "seconds": rows,
             "stage_peak": {s: max(v) for s, v in peaks.items()}, "counts": counts,
             "anchor": {"runs": len(a_times), "seconds": a_times, "peak": a_peak,
@@ -201,7 +204,8 @@ def main() -> None:
         s = summarise(d)
         print(f"{n}^3: {d['triangles']} triangles, {d['runs']} runs: "
               + ", ".join(f"{k} {fmt_s(s[k])}" for k in (*STAGES, "core", "anchor"))
-              + f", peak {s['peak']:.0f} MiB over {d['base_rss']:.0f} MiB")
+              + f", peak {s['peak']:.0f} MiB over {d['base_rss']:.0f} MiB"
+              + f"; cold first call (workcell(8), new process) {fmt_s(d['first_call'])}")
 
 
 if __name__ == "__main__":
