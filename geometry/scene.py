@@ -323,8 +323,14 @@ def load_mesh_bytes(data: bytes, file_type: str, *, name: str,
     vertices = np.asarray(loaded.vertices, np.float64)
     if not np.isfinite(vertices).all():
         raise MeshError(f"{name}: the mesh has non-finite vertex coordinates", field=where)
-    mesh = trimesh.Trimesh(vertices=vertices, faces=np.asarray(loaded.faces), process=True,
-                           validate=False)
+    faces = np.asarray(loaded.faces)
+    if faces.ndim != 2 or faces.shape[1] != 3 or faces.dtype.kind not in "iu":
+        raise MeshError(f"{name}: the faces are not triangles of vertex indices", field=where)
+    bad = np.flatnonzero((faces < 0).any(axis=1) | (faces >= len(vertices)).any(axis=1))
+    if bad.size:
+        raise MeshError(f"{name}: face {int(bad[0])} refers to a vertex that does not exist "
+                        f"(the file has {len(vertices)} vertices)", field=where)
+    mesh = trimesh.Trimesh(vertices=vertices, faces=faces, process=True, validate=False)
     keep = mesh.nondegenerate_faces(height=1e-12)
     if not keep.any():
         raise MeshError(f"{name}: every triangle is degenerate (zero area)", field=where)

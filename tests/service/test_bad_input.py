@@ -17,7 +17,7 @@ from service.app import create_app
 from tests.service import corpus
 
 PROBLEM_KEYS = {"type", "title", "status", "detail"}
-MESHES = corpus.meshes()
+MESHES = {**corpus.meshes(), **corpus.meshes_needing_fixes()}
 
 
 @pytest.fixture(scope="module")
