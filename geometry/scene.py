@@ -390,6 +390,9 @@ def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
     mesh = load_mesh_bytes(source.data, source.file_type, name=source.name,
                            field=f"{where}.{key}")
     mesh.apply_transform(placement_matrix(scale, position, rotation))
+    if not np.isfinite(np.asarray(mesh.vertices)).all():
+        raise _fail(f"{where}.scale", "the placed mesh has coordinates too large to represent "
+                                      "(scale or position out of range)")
     sha = source.sha256
     canon.append({"mesh_sha256": sha, "scale": scale.tolist(), "position": position.tolist(),
                   "rotation_deg": rotation.tolist()})

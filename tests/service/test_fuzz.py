@@ -208,6 +208,21 @@ def test_parse_scene_raises_only_geometry_errors(doc: Any) -> None:
     _finite_scene(scene)
 
 
+@pytest.mark.parametrize("scale, position", [(1e308, [1.5e308, 0, 0]),
+                                             ([1, 1, 1e308], [0, 0, 1.5e308]),
+                                             (1e300, [0, 0, 0])])
+def test_parse_scene_refuses_meshes_placed_at_infinity(scale: Any, position: list[float]
+                                                       ) -> None:
+    doc = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 4]}, "cells": [2, 2, 2],
+           "obstacles": [{"mesh": "good.stl", "scale": scale, "position": position}]}
+    try:
+        scene = parse_scene(doc, load_mesh=fuzz_loader)
+    except GeometryError as exc:
+        assert "obstacles[0]" in (exc.field or "") or "obstacles[0]" in str(exc)
+        return
+    _finite_scene(scene)
+
+
 # ----------------------------------------------------------------------------- the API
 
 
