@@ -279,7 +279,11 @@ async def get_mesh(request: Request, mesh_id: IdPath) -> MeshOut:
 async def get_mesh_file(request: Request, mesh_id: IdPath) -> Response:
     store, _ = _state(request)
     row = store.get_mesh(mesh_id)
-    return FileResponse(store.mesh_path(row.id, row.format), filename=row.filename,
+    path = store.mesh_path(row.id, row.format)
+    if not path.is_file():
+        raise UserError(f"the file of mesh {row.id} is missing from the data directory",
+                        field="mesh_id", status=500)
+    return FileResponse(path, filename=row.filename,
                         media_type="application/octet-stream")
 
 
@@ -321,7 +325,11 @@ async def get_scene(request: Request, scene_id: IdPath) -> SceneOut:
 async def get_scene_grid(request: Request, scene_id: IdPath) -> Response:
     store, _ = _state(request)
     row = store.get_scene(scene_id)
-    return FileResponse(store.grid_path(row.content_hash), filename=f"{row.id}.npz",
+    path = store.grid_path(row.content_hash)
+    if not path.is_file():
+        raise UserError(f"the grid of scene {row.id} is missing from the data directory",
+                        field="scene_id", status=500)
+    return FileResponse(path, filename=f"{row.id}.npz",
                         media_type="application/octet-stream")
 
 

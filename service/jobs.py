@@ -63,7 +63,11 @@ def mesh_loader(store: Store) -> Any:
         if row is None:
             raise UserError(f"no mesh {mid!r}; upload it with POST /meshes first",
                             field=f"{field}.mesh_id")
-        data = store.mesh_path(row.id, row.format).read_bytes()
+        try:
+            data = store.mesh_path(row.id, row.format).read_bytes()
+        except OSError:
+            raise UserError(f"the file of mesh {row.id} is missing from the data directory",
+                            field=f"{field}.mesh_id", status=500) from None
         return MeshSource(name=row.filename, data=data, file_type=row.format)
 
     return load

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
 import sqlite3
 import threading
@@ -28,6 +29,8 @@ from pathlib import Path
 from typing import IO, Any
 
 from service.errors import Conflict, NotFound
+
+log = logging.getLogger("antpath.store")
 
 DB_NAME = "antpath.sqlite3"
 TMP_PREFIX = ".tmp-"
@@ -208,8 +211,17 @@ class Store:
 
     # ------------------------------------------------------------------ meshes
 
+    def _own(self, path: Path) -> Path:
+        """``path``, never a link: a link planted in the data directory (it could point
+        anywhere) is removed, so the file reads as missing and is written anew."""
+        if path.is_symlink():
+            log.warning("removing %s: a link in the data directory is never followed", path)
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
+        return path
+
     def mesh_path(self, mesh_id: str, fmt: str) -> Path:
-        return self.meshes_dir / f"{mesh_id}.{fmt}"
+        return self._own(self.meshes_dir / f"{mesh_id}.{fmt}")
 
     def find_mesh(self, mesh_id: str) -> MeshRow | None:
         rows = self._query("SELECT * FROM meshes WHERE id=?", (mesh_id,))
@@ -266,10 +278,10 @@ class Store:
     # ------------------------------------------------------------------ grids
 
     def grid_path(self, content_hash: str) -> Path:
-        return self.grids_dir / f"{content_hash}.npz"
+        return self._own(self.grids_dir / f"{content_hash}.npz")
 
     def pre_txt_path(self, content_hash: str) -> Path:
-        return self.grids_dir / f"{content_hash}.pre.txt"
+        return self._own(self.grids_dir / f"{content_hash}.pre.txt")
 
     # ------------------------------------------------------------------ scenes
 
@@ -310,7 +322,7 @@ class Store:
     # ------------------------------------------------------------------ plans
 
     def run_path(self, plan_id: str) -> Path:
-        return self.runs_dir / f"{plan_id}.mcap"
+        return self._own(self.runs_dir / f"{plan_id}.mcap")
 
     def add_plan(self, plan_id: str, scene_id: str, request: dict[str, Any]) -> PlanRow:
         with self._tx() as db:

@@ -294,3 +294,70 @@ def test_chunked_upload_over_real_sockets(tmp_path: Path) -> None:
         assert httpx.get(f"{server.url}/healthz").status_code == 200
         assert list((tmp_path / "data" / "meshes").iterdir()) == []
 
+
+
+# ----------------------------------------------------------------------------- planted links
+
+
+def _plant(link: Path, target: Path) -> None:
+    link.unlink(missing_ok=True)
+    link.symlink_to(target)
+
+
+def test_planted_symlinks_are_not_followed_out(tmp_path: Path) -> None:
+    """Links planted in the data directory (a recording, a mesh, the grid's files) that
+    point outside it are never served or written through."""
+    secret = tmp_path / "secret.txt"
+    secret.write_bytes(SECRET)
+    data = tmp_path / "data"
+    with TestClient(create_app(data, workers=1, max_cells=50_000),
+                    raise_server_exceptions=False) as c:
+        mesh = c.post("/meshes", files={"file": ("cube.stl", corpus.good_stl())}).json()
+        scene = c.post("/scenes", json=dict(corpus.W, obstacles=[
+            {"mesh_id": mesh["id"], "scale": 0.5, "position": [2, 2, 2]}])).json()
+        plan = c.post("/plans?wait=60", json={"scene_id": scene["id"], "points": [1, 64],
+                                              "seed": 1, "params": {"colonies": 2,
+                                                                    "ants": 3}}).json()
+        assert plan["status"] == "done"
+        h = scene["content_hash"]
+        links = {f"/runs/{plan['id']}.mcap": data / "runs" / f"{plan['id']}.mcap",
+                 f"/meshes/{mesh['id']}/file": data / "meshes" / f"{mesh['id']}.stl",
+                 f"/scenes/{scene['id']}/grid.npz": data / "grids" / f"{h}.npz",
+                 f"/scenes/{scene['id']}/pre.txt": data / "grids" / f"{h}.pre.txt"}
+        for url, link in links.items():
+            _plant(link, secret)
+            r = c.get(url)
+            assert SECRET not in r.content, f"{url} served {link} -> {secret}"
+            assert not link.is_symlink()
+            if url.endswith("pre.txt"):          # rebuilt from the grid
+                assert r.status_code == 200 and r.text.startswith("nodes ")
+            else:
+                assert r.status_code >= 400, (url, r.status_code)
+                assert r.headers["content-type"].startswith("application/problem+json")
+        # a scene that needs the linked mesh does not read through the link either
+        r = c.post("/scenes", json=dict(corpus.W, cells=[4, 4, 3], obstacles=[
+            {"mesh_id": mesh["id"], "scale": 0.5, "position": [2, 2, 2]}]))
+        assert r.status_code >= 400 and SECRET not in r.content, r.text
+        assert c.get("/healthz").status_code == 200
+    assert secret.read_bytes() == SECRET
+
+
+def test_planted_symlink_is_not_written_through(tmp_path: Path) -> None:
+    """An upload whose file name is taken by a link to an outside file must not write
+    there, nor register the outside file as the mesh."""
+    outside = tmp_path / "outside.stl"
+    outside.write_bytes(SECRET)
+    data = tmp_path / "data"
+    mesh = corpus.good_stl()
+    import hashlib
+
+    sha = hashlib.sha256(mesh).hexdigest()
+    with TestClient(create_app(data, workers=1), raise_server_exceptions=False) as c:
+        _plant(data / "meshes" / f"{sha}.stl", outside)
+        dangling = tmp_path / "dangling.stl"
+        r = c.post("/meshes", files={"file": ("cube.stl", mesh)})
+        assert r.status_code == 201, r.text
+        assert outside.read_bytes() == SECRET
+        assert not dangling.exists()
+        f = c.get(f"/meshes/{sha}/file")
+        assert f.status_code == 200 and f.content == mesh
