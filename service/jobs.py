@@ -122,6 +122,19 @@ _WARM_SCENE = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4
                                                                "max": [2.8, 2.8, 2]}}]}
 
 
+def _exit_with_parent(parent: int) -> None:
+    """Pool initializer: a worker exits as soon as the API process that started it is gone
+    (killed with SIGKILL, say), instead of finishing its plan for nobody."""
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.25)
+            if os.getppid() != parent:
+                os._exit(70)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def warm_up(data_dir: str) -> int:
     """Open the store and run a tiny recorded plan, so that imports and JIT compilation
     happen at start-up rather than in the first request."""
@@ -316,7 +329,9 @@ class Jobs:
         with self._pool_lock:
             if self._pool is None:
                 ctx = multiprocessing.get_context("spawn")
-                self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+                self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                                    initializer=_exit_with_parent,
+                                                    initargs=(os.getpid(),))
             return self._pool
 
     def _submit(self, fn: Any, *args: Any) -> cf.Future[Any]:
