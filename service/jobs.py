@@ -399,7 +399,13 @@ class Jobs:
                 fut = self._submit(build_job, str(self.store.root), doc, self.max_cells)
                 self._builds[scene.content_hash] = fut
                 fut.add_done_callback(self._build_done(scene.content_hash))
-            out = await asyncio.wrap_future(fut)
+            try:
+                out = await asyncio.wrap_future(fut)
+            except cf.BrokenExecutor:
+                with self._pool_lock:
+                    self._pool = None
+                raise UserError("the worker building the grid died; nothing was stored, "
+                                "try again", status=503) from None
             if not out["ok"]:
                 raise ProblemError(out["problem"])
             counts = out["grid"]

@@ -30,7 +30,7 @@ PROBLEM_JSON = "application/problem+json"
 _SLUG_BY_STATUS = {400: "bad-request", 404: "not-found", 405: "method-not-allowed",
                    406: "not-acceptable", 409: "conflict", 413: "content-too-large",
                    415: "unsupported-media-type", 422: "validation-error",
-                   500: "internal-error"}
+                   500: "internal-error", 503: "service-unavailable"}
 
 
 class PayloadTooLarge(StarletteHTTPException):

@@ -22,6 +22,8 @@ from service.replay import read_run
 from service.store import TMP_PREFIX
 from tests.service import corpus
 
+KHI = Path(__file__).resolve().parents[2].parent / "shared" / "meshes" / "khi"
+
 CUBE = {"workspace": {"min": [0, 0, 0], "max": [10, 10, 10]}, "cells": [10, 10, 10],
         "tool": {"sphere": 0.3}, "obstacles": [{"box": {"min": [3, 3, 0], "max": [7, 7, 6]}}]}
 QUICK = {"colonies": 3, "ants": 5}
@@ -202,3 +204,30 @@ def test_short_load_has_no_server_errors(tmp_path: Path) -> None:
     assert report.requests >= 10 and report.counts.get("plan", 0) >= 3, report.counts
     assert report.provoked_4xx > 0
     assert report.rss_growth_mib < 300
+
+
+def test_worker_killed_during_a_scene_build(tmp_path: Path) -> None:
+    """The build's request gets a clear 503 problem (not a bare 500); the next build works."""
+    cart = KHI / "WD002N_F502_Cart.stl"
+    with TestClient(create_app(tmp_path, workers=1), raise_server_exceptions=False) as c:
+        mid = c.post("/meshes", files={"file": ("cart.stl", cart.read_bytes())}).json()["id"]
+        lo, hi = c.get(f"/meshes/{mid}").json()["bounds"]
+        doc = {"workspace": {"min": lo, "max": hi}, "cells": [120, 120, 60],
+               "obstacles": [{"mesh_id": mid}]}
+        out: dict[str, Any] = {}
+        t = threading.Thread(target=lambda: out.setdefault("r", c.post("/scenes", json=doc)))
+        t.start()
+        jobs = c.app.state.jobs  # type: ignore[attr-defined]
+        end = time.monotonic() + 30
+        while time.monotonic() < end and not (jobs._pool and jobs._pool._processes):
+            time.sleep(0.05)
+        time.sleep(1.0)
+        for pid in list(jobs._pool._processes):
+            os.kill(pid, signal.SIGKILL)
+        t.join(60)
+        r = out["r"]
+        assert r.status_code == 503, r.text
+        assert r.headers["content-type"].startswith("application/problem+json")
+        assert "worker" in r.json()["detail"] and "died" in r.json()["detail"]
+        assert c.get("/scenes").json()["total"] == 0
+        assert c.post("/scenes", json=dict(CUBE, cells=[4, 4, 4])).status_code == 201
