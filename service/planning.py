@@ -126,6 +126,8 @@ def validate_request(grid: Grid, request: PlanRequest) -> aco.Params:
         raise ACOError(f"unknown mode {request.mode!r}; one of {list(MODES)}", field="mode")
     if request.end not in ENDS:
         raise ACOError(f"unknown end {request.end!r}; one of {list(ENDS)}", field="end")
+    if request.closed and request.end == "fixed":
+        raise ACOError("a closed tour ends at its start; use end='free'", field="end")
     params = solver_params(request)
     targets = request_targets(grid, request)
     if len(targets) < 2:

@@ -227,4 +227,6 @@ def plans(scene_id: str) -> dict[str, tuple[Any, str]]:
         "tau0 zero": ({**s, "points": [1, 2], "params": {"tau0": 0}}, r"params\.tau0"),
         "params not an object": ({**s, "points": [1, 2], "params": [1, 2]}, r"params"),
         "deeply nested": ('{"scene_id":' + deep_list(100_000) + "}", r"body|scene_id"),
+        "closed with a fixed end": ({**s, "points": [1, 2, 3], "mode": "auto",
+                                     "closed": True, "end": "fixed"}, r"^end: .*closed"),
     }
