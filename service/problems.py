@@ -138,6 +138,12 @@ def _validation_errors(exc: RequestValidationError) -> list[dict[str, str]]:
         loc = tuple(e.get("loc", ()))
         path = field_path(loc)
         msg = str(e.get("msg", "invalid"))
+        if e.get("type") == "json_invalid":
+            # loc is ("body", <character offset>): not a field of the document
+            where = loc[1] if len(loc) > 1 and isinstance(loc[1], int) else None
+            reason = (e.get("ctx") or {}).get("error") or "malformed"
+            path, msg = "body", (f"the body is not valid JSON ({reason}"
+                                 + (f" at character {where})" if where is not None else ")"))
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
             # a model validator names its own field in the message: "field: message"

@@ -104,7 +104,7 @@ def deep_object(n: int) -> str:
 SCENES: dict[str, tuple[Any, str]] = {
     "not an object": ([1, 2, 3], r"body"),
     "a string": ('"scene"', r"body"),
-    "not JSON": ("scene", r"body|JSON|\[\d+\]"),
+    "not JSON": ("scene", r"^body: .*not valid JSON"),
     "null": (None, r"body"),
     "workspace wrong type": ({"workspace": "big", "cells": [1, 1, 1]}, r"workspace"),
     "workspace missing": ({"cells": [1, 1, 1]}, r"workspace"),
@@ -182,8 +182,8 @@ SCENES: dict[str, tuple[Any, str]] = {
     "deeply nested list": (deep_list(100_000), r"body"),
     "deeply nested object": (deep_object(50_000), r"body"),
     "nested in a field": ('{"workspace":' + deep_object(20_000) + "}", r"workspace|body"),
-    "truncated JSON": ('{"workspace": {"min": [0, 0', r"body|JSON|\[\d+\]"),
-    "not UTF-8": (b'\xff\xfe{"workspace": 1}', r"body|JSON"),
+    "truncated JSON": ('{"workspace": {"min": [0, 0', r"^body: .*not valid JSON"),
+    "not UTF-8": (b'\xff\xfe{"workspace": 1}', r"^body: .*not valid JSON"),
     "empty body": (b"", r"body"),
 }
 
