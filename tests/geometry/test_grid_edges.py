@@ -109,3 +109,91 @@ def test_blocked_margins_match_separate_queries():
             part = w.parts[bands.part[k]]
             assert bands.val[k] == part.margin(p[[i]])[0]
             assert bands.val[k] <= 0.8
+
+
+# ---------------------------------------------------------------- primitives vs numpy
+
+
+def _nrm(x):
+    return np.sqrt(np.einsum("ij,ij->i", x, x))
+
+
+def _box_sdf(p, lo, hi):
+    q = np.abs(p - (lo + hi) / 2) - (hi - lo) / 2
+    return _nrm(np.maximum(q, 0.0)) + np.minimum(q.max(axis=1), 0.0)
+
+
+def _reference_g(ob, tool, size):
+    """The former numpy margins of the primitives."""
+    from geometry.scene import BoxObstacle, SphereObstacle
+    k = "xyz".index(getattr(ob, "axis", "x"))
+    rad = [i for i in range(3) if i != k]
+    if tool == "sphere":
+        r = size[0]
+        if isinstance(ob, BoxObstacle):
+            return lambda p: _box_sdf(p, ob.min, ob.max) - r
+        if isinstance(ob, SphereObstacle):
+            return lambda p: _nrm(p - ob.center) - ob.radius - r
+
+        def cyl(p):
+            q = p - ob.center
+            d = np.stack([np.hypot(q[:, rad[0]], q[:, rad[1]]) - ob.radius,
+                          np.abs(q[:, k]) - ob.height / 2], axis=1)
+            return _nrm(np.maximum(d, 0.0)) + np.minimum(d.max(axis=1), 0.0) - r
+        return cyl
+    h = size
+    if isinstance(ob, BoxObstacle):
+        return lambda p: _box_sdf(p, ob.min - h, ob.max + h)
+    if isinstance(ob, SphereObstacle):
+        return lambda p: _nrm(np.maximum(np.abs(p - ob.center) - h, 0.0)) - ob.radius
+
+    def cylb(p):
+        q = np.abs(p - ob.center)
+        axial = q[:, k] - ob.height / 2 - h[k]
+        radial = np.hypot(np.maximum(q[:, rad[0]] - h[rad[0]], 0.0),
+                          np.maximum(q[:, rad[1]] - h[rad[1]], 0.0)) - ob.radius
+        return np.maximum(axial, radial)
+    return cylb
+
+
+def _reference_hits(g, a, b, tol):
+    """The former vectorised golden-section test (64 steps, no early exit)."""
+    d = b - a
+    length = _nrm(d)
+    lo, hi = np.zeros(len(a)), np.ones(len(a))
+    phi = (np.sqrt(5.0) - 1) / 2
+    x1, x2 = hi - phi * (hi - lo), lo + phi * (hi - lo)
+    f1, f2 = g(a + x1[:, None] * d), g(a + x2[:, None] * d)
+    best = np.minimum(np.minimum(f1, f2), np.minimum(g(a), g(b)))
+    for _ in range(64):
+        left = f1 < f2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        nx1 = np.where(left, hi - phi * (hi - lo), x2)
+        nx2 = np.where(left, x1, lo + phi * (hi - lo))
+        nf1 = np.where(left, g(a + nx1[:, None] * d), f2)
+        nf2 = np.where(left, f1, g(a + nx2[:, None] * d))
+        x1, x2, f1, f2 = nx1, nx2, nf1, nf2
+        best = np.minimum(best, np.minimum(f1, f2))
+    ends = np.minimum(g(a + lo[:, None] * d), g(a + hi[:, None] * d))
+    return (best <= tol) | (ends - length * (hi - lo) <= tol)
+
+
+@pytest.mark.parametrize("tool,size", [("sphere", [0.1]), ("box", [0.1, 0.2, 0.05])])
+def test_numba_primitives_match_numpy_reference(tool, size):
+    from geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
+    from geometry.world import _primitive
+    size = np.asarray(size, np.float64)
+    obs = [BoxObstacle(np.array([0.1, 0.2, -0.3]), np.array([0.9, 0.5, 0.4])),
+           SphereObstacle(np.array([0.3, -0.2, 0.1]), 0.35)]
+    obs += [CylinderObstacle(np.array([0.1, 0.0, 0.2]), 0.3, 0.8, ax) for ax in "xyz"]
+    rng = np.random.default_rng(7)
+    for ob in obs:
+        fast, ref = _primitive(ob, tool, size, 1e-9), _reference_g(ob, tool, size)
+        p = rng.uniform(-1.5, 1.5, (5000, 3))
+        assert np.allclose(fast.margin(p), ref(p), rtol=0, atol=1e-14)
+        a = rng.uniform(-1.5, 1.5, (5000, 3))
+        b = a + rng.normal(0, 0.3, (5000, 3))
+        hit = fast.hits(a, b)
+        assert np.array_equal(hit, _reference_hits(ref, a, b, 1e-9))
+        assert 0 < hit.sum() < len(hit)
