@@ -21,6 +21,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, FastAPI, Query, Request, Response
 from fastapi import Path as PathParam
 from fastapi.responses import FileResponse, PlainTextResponse
+from pydantic import ValidationError
 from starlette.datastructures import UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -416,7 +417,8 @@ async def list_runs(request: Request, limit: Limit = 50, offset: Offset = 0) -> 
            openapi_extra=_UPLOAD_BODY, responses=openapi_responses(400, 413))
 async def replay_run(request: Request, verify: bool = False) -> ReplayOut:
     _, data = await read_upload(request, "run.mcap")
-    return await asyncio.to_thread(replay_document, data, verify)
+    return await asyncio.to_thread(replay_document, data, verify,
+                                   request.app.state.max_cells)
 
 
 def run_item(store: Store, row: PlanRow) -> RunItem:
@@ -428,11 +430,21 @@ def run_item(store: Store, row: PlanRow) -> RunItem:
                    created=row.created, recording=f"/runs/{row.id}.mcap")
 
 
-def replay_document(data: bytes, verify: bool) -> ReplayOut:
+def replay_document(data: bytes, verify: bool, max_cells: int = 8_000_000) -> ReplayOut:
     from service.replay import read_run, verify_run
 
     summary = read_run(data)
-    report = verify_run(summary).to_doc() if verify else None
+    if verify:
+        # an uploaded recording re-runs here: hold it to the limits of POST /plans and
+        # /scenes (its request could ask for 10^9 colonies, its scene for any grid)
+        try:
+            PlanIn.model_validate({**summary.request, "scene_id": "recording"})
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            where = ".".join(str(x) for x in err.get("loc", ()))
+            raise UserError(f"the recorded request is outside this service's limits: "
+                            f"{err.get('msg')}", field=f"request.{where}".rstrip(".")) from None
+    report = verify_run(summary, max_cells=max_cells).to_doc() if verify else None
     return ReplayOut(summary=summary.to_doc(), verify=report)
 
 

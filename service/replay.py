@@ -460,7 +460,8 @@ class VerifyReport:
                 "seconds": self.seconds, "replayed": self.replayed}
 
 
-def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary) -> VerifyReport:
+def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary, *,
+               max_cells: int = 8_000_000) -> VerifyReport:
     """Re-run the recorded plan from the file alone and compare the results.
 
     The scene is rebuilt from the recorded scene document and the attached meshes, the
@@ -478,7 +479,7 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary) -> VerifyRepor
         return VerifyReport(False, [f"the recording has no result (status {summary.status}: "
                                     f"{summary.status_message})"], summary.grid_hash, "",
                             None, None, error="no recorded result")
-    scene, grid, request = rebuild(summary)
+    scene, grid, request = rebuild(summary, max_cells=max_cells)
     diffs: list[str] = []
     if grid.content_hash != summary.grid_hash:
         diffs.append(f"grid hash: recorded {summary.grid_hash[:12]}, rebuilt "

@@ -361,3 +361,71 @@ def test_planted_symlink_is_not_written_through(tmp_path: Path) -> None:
         assert not dangling.exists()
         f = c.get(f"/meshes/{sha}/file")
         assert f.status_code == 200 and f.content == mesh
+
+
+# ----------------------------------------------------------------------------- uploaded runs
+
+
+def _recording(scene_doc: dict[str, Any], params: dict[str, Any]) -> bytes:
+    """A well-formed recording whose request and scene were never checked by the API."""
+    from geometry.grid import build_grid
+    from geometry.scene import parse_scene
+    from service.planning import PlanRequest
+    from service.recording import mcap_bytes
+
+    small = parse_scene({**corpus.W, "cells": [2, 2, 2]})
+    request = PlanRequest(points=(1, 2), seed=1, params=params)
+    data = mcap_bytes(small, build_grid(small), request, {"waypoints": [], "points": []})
+    if scene_doc is corpus.W:
+        return data
+    # the same recording with another scene document in its metadata
+    from service.replay import read_mcap
+
+    assert read_mcap(data).metadata
+    import io
+
+    from mcap.writer import Writer
+
+    contents = read_mcap(data)
+    buf = io.BytesIO()
+    w = Writer(buf)
+    w.start(profile=contents.header.profile if contents.header else "",
+            library=contents.header.library if contents.header else "")
+    for name, meta in contents.metadata.items():
+        meta = dict(meta)
+        if "scene" in meta:
+            meta["scene"] = json.dumps(scene_doc)
+        w.add_metadata(name, meta)
+    ids: dict[str, int] = {}
+    for m in contents.messages:
+        if m.topic not in ids:
+            ch = next(c for c in contents.channels.values() if c.topic == m.topic)
+            sc = contents.schemas[ch.schema_id]
+            sid = w.register_schema(sc.name, sc.encoding, sc.data)
+            ids[m.topic] = w.register_channel(m.topic, ch.message_encoding, sid, ch.metadata)
+        w.add_message(ids[m.topic], m.log_time, json.dumps(m.data).encode(), m.log_time,
+                      m.sequence)
+    w.finish()
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("scene_doc, params, field", [
+    (corpus.W, {"colonies": 10**9, "ants": 4}, "request.params.colonies"),
+    (corpus.W, {"ants": 10**8}, "request.params.ants"),
+    ({**corpus.W, "cells": [60, 60, 60]}, {"colonies": 2, "ants": 2}, "cells"),
+])
+def test_uploaded_recording_is_held_to_the_service_limits(tmp_path: Path,
+                                                          scene_doc: dict[str, Any],
+                                                          params: dict[str, Any],
+                                                          field: str) -> None:
+    """POST /runs/replay?verify=true re-runs the upload in the API process: it must not
+    accept work that POST /plans or /scenes would refuse."""
+    data = _recording(scene_doc, params)
+    with TestClient(create_app(tmp_path, workers=1, max_cells=50_000),
+                    raise_server_exceptions=False) as c:
+        t = time.monotonic()
+        r = c.post("/runs/replay?verify=true", content=data,
+                   headers={"content-type": "application/octet-stream"})
+        assert time.monotonic() - t < 30
+        assert r.status_code == 422, r.text[:300]
+        assert r.json()["field"].startswith(field), r.json()
