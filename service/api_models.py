@@ -9,7 +9,15 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    StrictBool,
+    Tag,
+    model_validator,
+)
 
 #: The largest magnitude accepted for a coordinate, size or parameter (an "absurd" bound).
 MAX_ABS = 1e9
@@ -244,9 +252,9 @@ class PlanIn(_In):
         = Field(None, description="1-based movement point numbers (instead of waypoints)")
     mode: Literal["manual", "auto"] = "manual"
     end: Literal["free", "fixed"] = "free"
-    closed: bool = False
+    closed: StrictBool = False
     preset: Literal["paper", "default", "exact"] = "default"
-    smooth: bool | None = None
+    smooth: StrictBool | None = None
     seed: Annotated[int, Field(ge=0, lt=2**63)] | None = Field(
         None, description="random seed; a fresh one is drawn (and reported) when omitted")
     params: ParamsIn = Field(default_factory=lambda: ParamsIn.model_validate({}))
