@@ -495,7 +495,8 @@ def _problem_openapi(app: FastAPI) -> dict[str, Any]:
 
 
 def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8_000_000,
-               workers: int | None = None, warm: bool = False) -> FastAPI:
+               max_ant_walks: int = 5_000_000, workers: int | None = None,
+               warm: bool = False) -> FastAPI:
     """The API over the data directory ``data_dir`` (created when missing).
 
     Parameters
@@ -506,6 +507,9 @@ def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8
         Largest request body in bytes (413 beyond).
     max_cells : int
         Largest grid (422 beyond).
+    max_ant_walks : int
+        Most ant walks (colonies x ants x legs) one plan may ask for (422 beyond), so that no
+        single request holds a worker for hours.
     workers : int, optional
         Processes in the planning pool (default: CPU count, at least 1).
     warm : bool
@@ -513,7 +517,8 @@ def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8
     """
     store = Store(Path(data_dir))
     store.recover()
-    jobs = Jobs(store, workers=workers or os.cpu_count() or 1, max_cells=max_cells)
+    jobs = Jobs(store, workers=workers or os.cpu_count() or 1, max_cells=max_cells,
+                max_ant_walks=max_ant_walks)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:

@@ -1,6 +1,7 @@
 """The ``antpath`` command line: one subcommand per module in :mod:`service.commands`.
 
-Every user error ends as one line on stderr and exit code 2, with nothing on stdout.
+Every user error ends as one line on stderr and exit code 2, with nothing on stdout. A path
+that fails certification against the meshes (a bug) ends as one line and exit code 3.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from collections.abc import Sequence
 from aco.errors import ACOError
 from geometry.errors import GeometryError
 from service.errors import UserError
+from service.planning import UnsafePathError
 
 COMMANDS = ("grid", "plan", "serve", "replay", "demo", "sweep")
 
@@ -32,10 +34,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Parser(argparse.ArgumentParser):
-    pass
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -52,6 +50,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UserError, GeometryError, ACOError) as exc:
         print(f"antpath {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except UnsafePathError as exc:
+        # A bug, not a user error: loud, distinct exit code, and no path was returned.
+        print(f"antpath {args.command}: BUG: unsafe path refused: {exc}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print(f"antpath {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -312,10 +312,12 @@ def plan_job(data_dir: str, plan_id: str) -> str:
 class Jobs:
     """The API's side of the pool: submit, wait, cancel; scene builds with a grid cache."""
 
-    def __init__(self, store: Store, *, workers: int, max_cells: int) -> None:
+    def __init__(self, store: Store, *, workers: int, max_cells: int,
+                 max_ant_walks: int | None = None) -> None:
         self.store = store
         self.workers = max(1, int(workers))
         self.max_cells = max_cells
+        self.max_ant_walks = max_ant_walks
         self._pool: cf.ProcessPoolExecutor | None = None
         self._pool_lock = threading.Lock()
         self._futures: dict[str, cf.Future[Any]] = {}
@@ -433,7 +435,7 @@ class Jobs:
             smooth=body.smooth, seed=body.seed, params=body.params.to_dict()).with_seed()
         grid = self._grids.get(scene_row.content_hash)
         if grid is not None and grid.n_points <= 200_000:
-            validate_request(grid, request)  # well under a millisecond: no thread hop
+            validate_request(grid, request, max_ant_walks=self.max_ant_walks)  # < 1 ms
         else:
             await asyncio.to_thread(self._validate, scene_row.content_hash, request)
         plan_id = uuid.uuid4().hex
@@ -444,7 +446,7 @@ class Jobs:
         return row
 
     def _validate(self, content_hash: str, request: PlanRequest) -> None:
-        validate_request(self.grid(content_hash), request)
+        validate_request(self.grid(content_hash), request, max_ant_walks=self.max_ant_walks)
 
     def _build_done(self, content_hash: str) -> Any:
         def done(_fut: cf.Future[Any]) -> None:

@@ -117,10 +117,24 @@ def request_targets(grid: Grid, request: PlanRequest) -> np.ndarray:
     return wp
 
 
-def validate_request(grid: Grid, request: PlanRequest) -> aco.Params:
+def ant_walks(request: PlanRequest, params: aco.Params, n_targets: int) -> int:
+    """How many ant walks a plan makes: colonies x ants x legs solved by ants.
+
+    Manual mode solves the ``f - 1`` legs in order, auto mode every pair once (``Dtsp``).
+    """
+    if request.preset == "exact":
+        return 0
+    legs = n_targets - 1 if request.mode == "manual" else n_targets * (n_targets - 1) // 2
+    return int(params.colonies) * int(params.ants) * max(legs, 0)
+
+
+def validate_request(grid: Grid, request: PlanRequest, *,
+                     max_ant_walks: int | None = None) -> aco.Params:
     """Check a request before it is queued: parameters, mode, and every waypoint.
 
-    Raises the ``aco`` or ``geometry`` error that names the field.
+    ``max_ant_walks`` bounds the work of one plan (see :func:`ant_walks`); the API sets it
+    so that no single request can hold a worker for hours. Raises the ``aco`` or
+    ``geometry`` error that names the field.
     """
     if request.mode not in MODES:
         raise ACOError(f"unknown mode {request.mode!r}; one of {list(MODES)}", field="mode")
@@ -133,6 +147,12 @@ def validate_request(grid: Grid, request: PlanRequest) -> aco.Params:
     if len(targets) < 2:
         raise ACOError("at least two waypoints are needed", field="waypoints")
     resolve_waypoints(grid, targets)
+    if max_ant_walks is not None:
+        walks = ant_walks(request, params, len(targets))
+        if walks > max_ant_walks:
+            raise ACOError(f"the plan needs {walks:,} ant walks (colonies x ants x legs); the "
+                           f"limit is {max_ant_walks:,}: lower colonies or ants",
+                           field="params")
     return params
 
 

@@ -22,6 +22,7 @@ import io
 import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -452,10 +453,13 @@ def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
     scene_file.write_text(json.dumps(WALL))
     out = tmp_path / "out"
     wps = ";".join(",".join(map(str, w)) for w in ENDS)
-    with pytest.raises(UnsafePathError, match=r"segment \d+"):
-        main(["plan", str(scene_file), "--waypoints", wps, "--smooth", "--seed", "3",
-              "--colonies", "3", "--ants", "5", "--json", "--quiet", "--out", str(out)])
-    assert capsys.readouterr().out == ""               # no result printed
+    code = main(["plan", str(scene_file), "--waypoints", wps, "--smooth", "--seed", "3",
+                 "--colonies", "3", "--ants", "5", "--json", "--quiet", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 3                                   # a bug: distinct from user errors (2)
+    assert re.search(r"BUG: unsafe path refused: segment \d+ from", captured.err)
+    assert len(captured.err.strip().splitlines()) == 1
+    assert captured.out == ""                          # no result printed
     assert not (out / "waypoints.txt").exists()        # no path written
     failed = list(out.glob("*.failed.mcap"))
     assert len(failed) == 1 and not list(out.glob("*[0-9].mcap"))
@@ -517,8 +521,7 @@ def test_replay_verify_fails_loudly_when_the_smoother_lies(tmp_path: Path,
                         lambda self, a, b: np.ones(len(np.reshape(a, (-1, 3))), bool))
     with pytest.raises(UnsafePathError, match=r"segment \d+"):
         verify_run(mcap)
-    with pytest.raises(UnsafePathError, match=r"segment \d+"):
-        main(["replay", str(mcap), "--verify"])
+    assert main(["replay", str(mcap), "--verify"]) == 3
 
 
 def test_certify_names_the_segment_through_the_wall() -> None:

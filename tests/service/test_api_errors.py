@@ -221,6 +221,7 @@ def test_non_finite_json(client: TestClient) -> None:
     ({"params": {"gamma": 2}}, "params.gamma"),
     ({"params": {"colonies": 0}}, "params.colonies"),
     ({"params": {"ants": 10**12}}, "params.ants"),
+    ({"params": {"colonies": 100_000, "ants": 100_000}}, "params"),  # over max_ant_walks
     ({"seed": -1}, "seed"),
     ({"preset": "fastest"}, "preset"),
 ])
