@@ -495,7 +495,7 @@ def _problem_openapi(app: FastAPI) -> dict[str, Any]:
 
 
 def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8_000_000,
-               max_ant_walks: int = 5_000_000, workers: int | None = None,
+               max_ant_walks: int = 50_000_000, workers: int | None = None,
                warm: bool = False) -> FastAPI:
     """The API over the data directory ``data_dir`` (created when missing).
 
