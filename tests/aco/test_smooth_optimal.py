@@ -21,7 +21,7 @@ def length(xyz, keep):
 def test_shortest_chain_beats_or_ties_greedy_and_respects_the_test():
     rng = np.random.default_rng(3)
     wins = 0
-    for trial in range(30):
+    for _ in range(30):
         xyz = np.cumsum(rng.normal(size=(25, 3)), axis=0)
         blockers = rng.normal(size=(6, 3)) * 3 + xyz.mean(axis=0)
 
