@@ -417,8 +417,10 @@ async def list_runs(request: Request, limit: Limit = 50, offset: Offset = 0) -> 
            openapi_extra=_UPLOAD_BODY, responses=openapi_responses(400, 413))
 async def replay_run(request: Request, verify: bool = False) -> ReplayOut:
     _, data = await read_upload(request, "run.mcap")
-    return await asyncio.to_thread(replay_document, data, verify,
-                                   request.app.state.max_cells)
+    summary = await asyncio.to_thread(replay_summary, data, verify,
+                                      request.app.state.max_ant_walks)
+    report = await _state(request)[1].verify(data) if verify else None
+    return ReplayOut(summary=summary, verify=report)
 
 
 def run_item(store: Store, row: PlanRow) -> RunItem:
@@ -430,13 +432,15 @@ def run_item(store: Store, row: PlanRow) -> RunItem:
                    created=row.created, recording=f"/runs/{row.id}.mcap")
 
 
-def replay_document(data: bytes, verify: bool, max_cells: int = 8_000_000) -> ReplayOut:
-    from service.replay import read_run, verify_run
+def replay_summary(data: bytes, verify: bool, max_ant_walks: int) -> dict[str, Any]:
+    """Read a recording; when it is to be re-run, hold it to the service's limits first."""
+    from service.planning import PlanRequest, ant_walks, solver_params
+    from service.replay import read_run
 
     summary = read_run(data)
     if verify:
-        # an uploaded recording re-runs here: hold it to the limits of POST /plans and
-        # /scenes (its request could ask for 10^9 colonies, its scene for any grid)
+        # an uploaded recording re-runs in the pool: hold it to the limits of POST /plans
+        # (its request could ask for 10^9 colonies); the scene to max_cells in the worker
         try:
             PlanIn.model_validate({**summary.request, "scene_id": "recording"})
         except ValidationError as exc:
@@ -444,8 +448,13 @@ def replay_document(data: bytes, verify: bool, max_cells: int = 8_000_000) -> Re
             where = ".".join(str(x) for x in err.get("loc", ()))
             raise UserError(f"the recorded request is outside this service's limits: "
                             f"{err.get('msg')}", field=f"request.{where}".rstrip(".")) from None
-    report = verify_run(summary, max_cells=max_cells).to_doc() if verify else None
-    return ReplayOut(summary=summary.to_doc(), verify=report)
+        req = PlanRequest.from_doc(summary.request)
+        targets = len(req.waypoints or req.points or ())
+        if ant_walks(req, solver_params(req), targets) > max_ant_walks:
+            raise UserError(f"the recorded plan needs more than {max_ant_walks:,} ant walks "
+                            "(colonies x ants x legs), this service's limit",
+                            field="request.params")
+    return summary.to_doc()
 
 
 @runs.get("/{plan_id}.mcap", operation_id="get_run_recording", response_class=Response,
@@ -537,6 +546,7 @@ def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int = 8
     app.state.jobs = jobs
     app.state.max_upload = max_upload
     app.state.max_cells = max_cells
+    app.state.max_ant_walks = max_ant_walks
     install(app)
     for router in (meshes, scenes, plans, runs, misc):
         app.include_router(router)

@@ -172,6 +172,18 @@ def build_job(data_dir: str, doc: dict[str, Any], max_cells: int) -> dict[str, A
         return {"ok": False, "problem": from_exception(exc)}
 
 
+def verify_job(data: bytes, max_cells: int) -> dict[str, Any]:
+    """Re-run an uploaded recording from the file alone (``service.replay.verify_run``)."""
+    from service.replay import verify_run
+
+    try:
+        return {"ok": True, "report": verify_run(data, max_cells=max_cells).to_doc()}
+    except Exception as exc:  # reported to the caller as a problem
+        if from_exception(exc)["status"] >= 500:
+            log.exception("replay verification failed")
+        return {"ok": False, "problem": from_exception(exc)}
+
+
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
@@ -472,6 +484,20 @@ class Jobs:
                 self.store.finish_plan(plan_id, "failed", error=problem(
                     500, f"the worker running the plan died ({type(exc).__name__})",
                     slug="worker-died", title="Worker died"))
+
+    async def verify(self, data: bytes) -> dict[str, Any]:
+        """Verify a recording in the pool (CPU-heavy: never on the API's threads)."""
+        fut = self._submit(verify_job, data, self.max_cells)
+        try:
+            out = await asyncio.wrap_future(fut)
+        except cf.BrokenExecutor:
+            with self._pool_lock:
+                self._pool = None
+            raise UserError("the worker verifying the recording died; try again",
+                            status=503) from None
+        if not out["ok"]:
+            raise ProblemError(out["problem"])
+        return out["report"]  # type: ignore[no-any-return]
 
     async def wait(self, plan_id: str, timeout: float) -> PlanRow:
         fut = self._futures.get(plan_id)

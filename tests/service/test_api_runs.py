@@ -64,3 +64,14 @@ def test_replay_of_a_damaged_file_is_a_problem(client: TestClient, done_plan: di
         assert 400 <= r.status_code < 500, (r.status_code, r.text)
         assert r.headers["content-type"].startswith("application/problem+json")
         assert r.json()["status"] == r.status_code and r.json()["detail"]
+
+
+def test_replay_verify_is_held_to_the_work_bound(tmp_path, client: TestClient,
+                                                 done_plan: dict) -> None:
+    data = client.get(f"/runs/{done_plan['id']}.mcap").content
+    small = create_app(tmp_path, workers=1, max_ant_walks=100)  # the run made 5 x 8 x 3 = 120
+    with TestClient(small, raise_server_exceptions=False) as c:
+        headers = {"content-type": "application/octet-stream"}
+        r = c.post("/runs/replay?verify=true", content=data, headers=headers)
+        assert r.status_code == 422 and r.json()["field"] == "request.params", r.text
+        assert c.post("/runs/replay", content=data, headers=headers).status_code == 200
