@@ -16,10 +16,7 @@ import argparse
 import io
 import json
 import os
-import signal
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import threading
@@ -37,36 +34,12 @@ BODY: dict[str, Any] = {"points": [1, 50], "mode": "manual", "preset": "paper", 
 WORKCELL = json.loads((EXAMPLES / "rs010n.json").read_text())
 
 try:
+    from bench.bench_load import Server
     from bench.common import machine
 except ImportError:  # run as a script
     sys.path.insert(0, str(ROOT))
+    from bench.bench_load import Server
     from bench.common import machine
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def start_server(data: Path, port: int, workers: int) -> subprocess.Popen[bytes]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--host", "127.0.0.1", "--port",
-         str(port), "--data", str(data), "--workers", str(workers), "--log-level", "warning"],
-        env=env, cwd=str(ROOT))
-    end = time.monotonic() + 60
-    while time.monotonic() < end:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
-                return proc
-        except httpx.HTTPError:
-            pass
-        if proc.poll() is not None:
-            raise SystemExit(f"the server exited with {proc.returncode}")
-        time.sleep(0.1)
-    proc.terminate()
-    raise SystemExit("the server did not start within 60 s")
 
 
 class InProcess:
@@ -180,10 +153,9 @@ def main() -> int:
     local = InProcess(SCENE, BODY["points"])
     cell = InProcess(WORKCELL)
     with tempfile.TemporaryDirectory(prefix="antpath-bench-") as d:
-        port = free_port()
-        proc = start_server(Path(d), port, args.workers)
+        server = Server(Path(d), workers=args.workers).wait_ready(timeout=60)
         try:
-            base = f"http://127.0.0.1:{port}"
+            base = server.url
             scene = httpx.post(f"{base}/scenes", json=SCENE, timeout=60).json()
             lat = latency(base, scene["id"], args.runs, local)
             t_api, t_rec, t_plain = lat["api"], lat["recorded"], lat["plain"]
@@ -191,11 +163,7 @@ def main() -> int:
             lat_wc = latency(base, wc["id"], max(5, args.runs // 3), cell)
             stats = load(base, scene["id"], args.clients, args.seconds)
         finally:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(30)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+            server.stop()
     print("scene: paper75 (75 points, 5x5x3, connectivity paper), points 1 -> 50, "
           "manual, preset paper (100 colonies x 40 ants), grid cached")
     print(f"in-process execute_plan (with recording): median {t_rec * 1000:.1f} ms "

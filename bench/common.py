@@ -6,7 +6,6 @@ import os
 import platform
 import statistics
 import time
-from collections.abc import Callable
 from typing import Any
 
 
@@ -28,19 +27,6 @@ def machine() -> str:
     except (OSError, ValueError, IndexError):
         pass
     return f"{cpu}, {os.cpu_count()} cores{mem}, Python {platform.python_version()}"
-
-
-def median_time(fn: Callable[[], Any], *, runs: int = 5, warmup: int = 1) -> tuple[float, Any]:
-    """Median wall time of ``fn()`` over ``runs`` calls, after ``warmup`` calls; and its value."""
-    value = None
-    for _ in range(warmup):
-        value = fn()
-    times = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        value = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), value
 
 
 def table(headers: list[str], rows: list[list[Any]]) -> str:

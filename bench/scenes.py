@@ -75,10 +75,6 @@ def load_mesh(ob: Mapping[str, Any], where: str) -> MeshSource:
     return MeshSource(path.name, path.read_bytes(), "stl")
 
 
-def khi_available() -> list[str]:
-    return [n for n in KHI_NAMES if khi_path(n) is not None]
-
-
 def _wall() -> list[dict[str, Any]]:
     x0, x1 = WALL_X - WALL_T / 2, WALL_X + WALL_T / 2
     (y0, y1), (z0, z1) = HOLE_Y, HOLE_Z
@@ -183,29 +179,4 @@ def describe(scene: Scene) -> dict[str, Any]:
 
 def mesh_obstacles(scene: Scene) -> list[trimesh.Trimesh]:
     return [ob.mesh for ob in scene.obstacles if getattr(ob, "mesh", None) is not None]
-
-
-def primitives_as_meshes(scene: Scene) -> list[trimesh.Trimesh]:
-    """Boxes, cylinders and spheres as trimesh meshes (for the voxelisation anchor)."""
-    out = []
-    for ob in scene.obstacles:
-        name = type(ob).__name__
-        if name == "BoxObstacle":
-            lo, hi = np.asarray(ob.min), np.asarray(ob.max)
-            out.append(trimesh.creation.box(extents=hi - lo,
-                                            transform=trimesh.transformations.translation_matrix(
-                                                (lo + hi) / 2)))
-        elif name == "SphereObstacle":
-            m = trimesh.creation.icosphere(subdivisions=3, radius=float(ob.radius))
-            m.apply_translation(np.asarray(ob.center))
-            out.append(m)
-        elif name == "CylinderObstacle":
-            m = trimesh.creation.cylinder(radius=float(ob.radius), height=float(ob.height),
-                                          sections=48)
-            axis = {"x": [0, 1, 0], "y": [1, 0, 0]}.get(ob.axis)
-            if axis is not None:
-                m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, axis))
-            m.apply_translation(np.asarray(ob.center))
-            out.append(m)
-    return out
 

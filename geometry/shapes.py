@@ -509,64 +509,13 @@ def segment_hits(bins: TriangleBins, a: NDArray[np.float64], b: NDArray[np.float
 
 
 @nb.njit(cache=True, parallel=True)
-def _parity(p: NDArray[np.float64], tris: NDArray[np.float64], u: int, v: int, w: int,
-            origin: NDArray[np.float64], size: float, dims: NDArray[np.int64],
-            start: NDArray[np.int64], items: NDArray[np.int32],
-            eps: float) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    m = p.shape[0]
-    inside = np.zeros(m, np.bool_)
-    degenerate = np.zeros(m, np.bool_)
-    for i in nb.prange(m):
-        pu, pv, pw = p[i, u], p[i, v], p[i, w]
-        ju = int(math.floor((pu - origin[0]) / size))
-        jv = int(math.floor((pv - origin[1]) / size))
-        if ju < 0 or jv < 0 or ju >= dims[0] or jv >= dims[1]:
-            continue
-        j = ju * dims[1] + jv
-        crossings = 0
-        for k in range(start[j], start[j + 1]):
-            t = tris[items[k]]
-            au, av = t[0, u] - pu, t[0, v] - pv
-            bu, bv = t[1, u] - pu, t[1, v] - pv
-            cu, cv = t[2, u] - pu, t[2, v] - pv
-            area = (bu - au) * (cv - av) - (bv - av) * (cu - au)
-            if area == 0.0:
-                continue
-            w0 = bu * cv - bv * cu
-            w1 = cu * av - cv * au
-            w2 = au * bv - av * bu
-            # edge functions over edge length = distance of the ray to each edge line
-            l0 = math.hypot(cu - bu, cv - bv)
-            l1 = math.hypot(au - cu, av - cv)
-            l2 = math.hypot(bu - au, bv - av)
-            if area > 0.0:
-                ok = w0 >= 0.0 and w1 >= 0.0 and w2 >= 0.0
-            else:
-                ok = w0 <= 0.0 and w1 <= 0.0 and w2 <= 0.0
-            if not ok:
-                continue
-            if abs(w0) <= eps * l0 or abs(w1) <= eps * l1 or abs(w2) <= eps * l2:
-                degenerate[i] = True
-                break
-            z = (w0 * t[0, w] + w1 * t[1, w] + w2 * t[2, w]) / area
-            if abs(z - pw) <= eps:
-                degenerate[i] = True
-                break
-            if z > pw:
-                crossings += 1
-        inside[i] = crossings % 2 == 1
-    return inside, degenerate
-
-
-@nb.njit(cache=True, parallel=True)
 def _parity_runs(p: NDArray[np.float64], bounds: NDArray[np.int64], tris: NDArray[np.float64],
                  u: int, v: int, w: int, origin: NDArray[np.float64], size: float,
                  dims: NDArray[np.int64], start: NDArray[np.int64], items: NDArray[np.int32],
                  eps: float) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """:func:`_parity` for points grouped in runs sharing one ray line (equal u, v).
+    """The even-odd ray test for points grouped in runs sharing one ray line (equal u, v).
 
     The line's crossings are found once per run; each point then counts those above it.
-    Same decisions as :func:`_parity` point by point.
     """
     m = p.shape[0]
     inside = np.zeros(m, np.bool_)

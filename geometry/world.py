@@ -637,40 +637,6 @@ class World:
         free = ~(self.points_blocked(a) | self.points_blocked(b))
         return self._edges(a, b, self.margins(a), self.margins(b), free)
 
-    def edges_free(self, points: F64, src: NDArray[np.integer], dst: NDArray[np.integer], *,
-                   blocked: B | None = None) -> B:
-        """:meth:`segments_free` for segments between rows of ``points`` (margins shared).
-
-        Parameters
-        ----------
-        points : (N, 3) float64
-            Tool centres, e.g. the grid's movement points.
-        src, dst : (E,) int
-            0-based row indices; segment ``k`` runs ``points[src[k]] -> points[dst[k]]``.
-        blocked : (N,) bool, optional
-            :meth:`points_blocked` of ``points`` if already known.
-
-        Returns
-        -------
-        (E,) bool
-            True where the swept tool is provably clear.
-        """
-        points = np.ascontiguousarray(points, np.float64).reshape(-1, 3)
-        if blocked is None:
-            blocked = self.points_blocked(points)
-        m = self.margins(points)
-        free = ~(blocked[src] | blocked[dst])
-        if not self.parts:
-            return free
-        length = _norm(points[dst] - points[src])
-        amb = free & ~((m[src] > 0) & (m[dst] > 0) & (m[src] + m[dst] > length + 2 * self.tol))
-        idx = np.flatnonzero(amb)
-        if idx.size:
-            sub = self._edges(points[src[idx]], points[dst[idx]], m[src[idx]], m[dst[idx]],
-                              np.ones(idx.size, bool))
-            free[idx] = sub
-        return free
-
     # ------------------------------------------------------------------ certification
 
     def _fcl_objects(self) -> list[fcl.CollisionObject]:
