@@ -380,16 +380,19 @@ def attachment_loader(summary: RunSummary):
     return load
 
 
-def rebuild(summary: RunSummary, *, max_cells: int = 8_000_000) -> tuple[Any, Any, Any]:
-    """``(scene, grid, request)`` rebuilt from a recording alone."""
+def rebuild(summary: RunSummary, *,
+            max_cells: int = 8_000_000) -> tuple[Any, Any, Any, Any]:
+    """``(scene, grid, request, world)`` rebuilt from a recording alone."""
     from geometry.grid import build_grid
     from geometry.scene import parse_scene
+    from geometry.world import World
     from service.planning import PlanRequest
 
     scene = parse_scene(summary.scene, load_mesh=attachment_loader(summary),
                         max_cells=max_cells)
-    grid = build_grid(scene)
-    return scene, grid, PlanRequest.from_doc(summary.request)
+    world = World(scene)
+    grid = build_grid(scene, world=world)
+    return scene, grid, PlanRequest.from_doc(summary.request), world
 
 
 def _strip(obj: Any) -> Any:
@@ -479,13 +482,13 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary, *,
         return VerifyReport(False, [f"the recording has no result (status {summary.status}: "
                                     f"{summary.status_message})"], summary.grid_hash, "",
                             None, None, error="no recorded result")
-    scene, grid, request = rebuild(summary, max_cells=max_cells)
+    scene, grid, request, world = rebuild(summary, max_cells=max_cells)
     diffs: list[str] = []
     if grid.content_hash != summary.grid_hash:
         diffs.append(f"grid hash: recorded {summary.grid_hash[:12]}, rebuilt "
                      f"{grid.content_hash[:12]}")
     try:
-        replayed = run_plan(scene, grid, request)
+        replayed = run_plan(scene, grid, request, world=world)
     except (ACOError, GeometryError, UserError) as exc:
         return VerifyReport(False, diffs + [f"the re-run failed: {exc}"], summary.grid_hash,
                             grid.content_hash, summary.result, None, error=str(exc),
@@ -536,5 +539,5 @@ def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
     the recorded data: the scene and grid are rebuilt from the file alone."""
     from service import plots
 
-    scene, grid, _ = rebuild(summary)
+    scene, grid, _, _ = rebuild(summary)
     return plots.plot_result(scene, grid, recorded_plot_document(summary), Path(directory))

@@ -21,6 +21,7 @@ from typing import Any, TextIO
 from tqdm import tqdm
 
 from geometry.grid import build_grid
+from geometry.world import World
 from service.commands.plan import write_waypoints_txt
 from service.planning import PlanRequest, execute_plan
 from service.progress import ProgressBar, want_progress
@@ -103,7 +104,7 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
     stdout = stdout if stdout is not None else sys.stdout
     t_start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    scenes: dict[str, tuple[Any, Any, float]] = {}
+    scenes: dict[str, tuple[Any, Any, World, float]] = {}
     records: list[dict[str, Any]] = []
     steps = len({r.scene for r in runs}) + len(runs) + (len(runs) if plots else 0)
     outer = tqdm(total=steps, desc="demo", unit="step", disable=not progress, file=sys.stderr,
@@ -114,10 +115,11 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
                 outer.set_postfix_str(f"grid {item.scene}")
                 t0 = time.perf_counter()
                 scene = load_scene_file(EXAMPLES / item.scene)
-                grid = build_grid(scene)
-                scenes[item.scene] = (scene, grid, time.perf_counter() - t0)
+                world = World(scene)
+                grid = build_grid(scene, world=world)
+                scenes[item.scene] = (scene, grid, world, time.perf_counter() - t0)
                 outer.update(1)
-            scene, grid, grid_seconds = scenes[item.scene]
+            scene, grid, world, grid_seconds = scenes[item.scene]
             request = item.request
             if quick:
                 request = replace(request, params={**dict(request.params), **QUICK_PARAMS})
@@ -126,7 +128,8 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
             mcap_path = out / f"{item.key}.mcap"
             try:
                 with open(mcap_path, "wb") as f:
-                    result = execute_plan(scene, grid, request, mcap=f, observer=bar)
+                    result = execute_plan(scene, grid, request, mcap=f, observer=bar,
+                                          world=world)
             finally:
                 bar.close()
             outer.update(1)

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from geometry.grid import build_grid
+from geometry.world import World
 from service.errors import UserError
 from service.planning import PARAM_NAMES, PlanRequest, execute_plan, validate_request
 from service.progress import ProgressBar, want_progress
@@ -108,7 +109,8 @@ def run_name(doc_hash: str, seed: int) -> str:
 def run(args: argparse.Namespace) -> int:
     request = request_from_args(args)
     scene = load_scene_file(args.scene)
-    grid = build_grid(scene)
+    world = World(scene)  # one collision world for the grid, the smoothing and the check
+    grid = build_grid(scene, world=world)
     validate_request(grid, request)
     out = Path(args.out) if args.out else None
     run_dir = out if out is not None else Path("antpath-runs")
@@ -119,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     tmp = mcap_path.with_suffix(".mcap.part")
     try:
         with open(tmp, "wb") as f:
-            result = execute_plan(scene, grid, request, mcap=f, observer=bar)
+            result = execute_plan(scene, grid, request, mcap=f, observer=bar, world=world)
         tmp.replace(mcap_path)
     except BaseException:
         bar.close()
