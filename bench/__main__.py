@@ -9,7 +9,6 @@ Benchmarks are not tests: nothing here fails; a missing part is reported in the 
 from __future__ import annotations
 
 import argparse
-import importlib
 import subprocess
 import sys
 import time
@@ -26,28 +25,24 @@ from bench.common import Section, machine, mark, table  # noqa: E402
 NAMES = ("world", "aco", "ompl", "service", "scaling")
 
 
-def service_section(quick: bool, runs: int) -> Section:
-    """Call bench/bench_service.py (the service engineer's) when it exists."""
-    sec = Section("service", "Service latency and throughput")
-    path = ROOT / "bench" / "bench_service.py"
-    if not path.exists():
-        sec.add("bench/bench_service.py is not there yet (hook: `run(quick, runs) -> str` or "
-                "its `main()` output is embedded here).")
-        sec.target("service latency / throughput", None, "bench_service.py missing")
-        return sec
-    mod = importlib.import_module("bench.bench_service")
-    if hasattr(mod, "run"):
-        text = str(mod.run(quick=quick, runs=runs))
-        sec.add(text)
-        return sec
-    args = ["--runs", str(max(runs, 5) if quick else 15), "--seconds", "5" if quick else "20"]
+def _embed(sec: Section, module: str, args: list[str], what: str) -> list[str]:
+    """Run ``python -m module args`` and embed its output; returns its lines."""
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-m", "bench.bench_service", *args], cwd=ROOT,
-                         capture_output=True, text=True, check=False, timeout=600)
+    out = subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT,
+                         capture_output=True, text=True, check=False, timeout=900)
     lines = [ln for ln in out.stdout.splitlines() if not ln.startswith("machine:")]
-    sec.add(f"`python -m bench.bench_service {' '.join(args)}` (the service engineer's "
-            f"benchmark; {time.perf_counter() - t:.0f} s; exit {out.returncode}). Its output:")
+    sec.add(f"`python -m {module} {' '.join(args)}` ({what}; {time.perf_counter() - t:.0f} s; "
+            f"exit {out.returncode}). Its output:")
     sec.add("```\n" + "\n".join(lines or [out.stderr[-2000:]]) + "\n```")
+    return lines
+
+
+def service_section(quick: bool, runs: int) -> Section:
+    """Latency against the in-process plan and a 16-client run (bench/bench_service.py), then
+    the mixed 32-client load test of the reliability issue (bench/bench_load.py)."""
+    sec = Section("service", "Service latency and throughput")
+    args = ["--runs", str(max(runs, 5) if quick else 15), "--seconds", "5" if quick else "20"]
+    lines = _embed(sec, "bench.bench_service", args, "latency and 16 clients")
     ratio_line = next((ln for ln in lines if ln.startswith("ratio API / in-process")), None)
     if ratio_line:
         try:
@@ -59,6 +54,14 @@ def service_section(quick: bool, runs: int) -> Section:
     errs = next((ln for ln in lines if ln.startswith("load:")), None)
     if errs:
         sec.target("load test without errors", " 0 errors" in errs, errs.split(":", 1)[1])
+    load_args = ["--clients", "8" if quick else "32", "--seconds", "10" if quick else "60",
+                 "--workers", "2"]
+    sec.add("Mixed load (uploads, scene builds, plans, reads, provoked 4xx) against a real "
+            "`antpath serve`; server RSS (API and pool) sampled:")
+    lines = _embed(sec, "bench.bench_load", load_args, "the reliability load test")
+    sec.target("mixed load: zero errors other than provoked 4xx, bounded memory",
+               bool(lines) and lines[-1].strip() == "OK",
+               f"{load_args[1]} clients x {load_args[3]} s: {lines[-1] if lines else 'no output'}")
     return sec
 
 
