@@ -33,9 +33,15 @@ demo: $(STAMP)
 test: $(STAMP) $(JS_STAMP) lint
 	$(BIN)/python -m pytest -q
 
+# mypy cannot follow a package-dir mapping, so it checks a tree of links built here (under
+# .venv, never tracked) that has the installed layout: antpath/{geometry,aco,service}.
+TYPECHECK := $(VENV)/typecheck
 lint: $(STAMP)
-	$(BIN)/ruff check geometry aco service tests bench antpath
-	$(BIN)/mypy
+	$(BIN)/ruff check geometry aco service tests bench antpath setup.py
+	rm -rf $(TYPECHECK) && mkdir -p $(TYPECHECK)/antpath
+	for f in antpath/*.py; do ln -s $(CURDIR)/$$f $(TYPECHECK)/$$f; done
+	for d in geometry aco service; do ln -s $(CURDIR)/$$d $(TYPECHECK)/antpath/$$d; done
+	cd $(TYPECHECK) && $(CURDIR)/$(BIN)/mypy --config-file $(CURDIR)/pyproject.toml
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install -q -c constraints.txt 'ompl==2.0.1'

@@ -23,7 +23,6 @@ from antpath.service.request import PlanRequest
 
 __all__ = ["Planner", "certify", "example", "load_scene", "plan"]
 
-_EXAMPLES = Path(__file__).resolve().parent / "service" / "examples"
 
 
 def example(name: str) -> Path:
@@ -35,9 +34,12 @@ def example(name: str) -> Path:
     >>> antpath.example("rs010n").name
     'rs010n.json'
     """
-    path = _EXAMPLES / f"{name}.json"
+    from antpath.service.resources import data_dir
+
+    examples = data_dir("examples")
+    path = examples / f"{name}.json"
     if not path.is_file():
-        known = sorted(p.stem for p in _EXAMPLES.glob("*.json"))
+        known = sorted(p.stem for p in examples.glob("*.json"))
         from antpath.service.errors import UserError
 
         raise UserError(f"no example scene {name!r}; one of {known}", field="name")

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-import aco  # noqa: E402
+from antpath import aco  # noqa: E402
 from antpath.aco import scenes as aco_scenes  # noqa: E402
 from antpath.aco.colony import solve_leg  # noqa: E402
 from antpath.aco.exact import CostToGo, order_length  # noqa: E402

@@ -31,6 +31,7 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from antpath.aco.result import Observer
+from antpath.service.resources import data_dir
 
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
@@ -104,7 +105,7 @@ def _num(x: Any) -> float | None:
 # service/foxglove_schemas/ (package data; @foxglove/schemas 2.1.0); antpath's own types
 # are defined here.
 
-FOXGLOVE_SCHEMAS = Path(__file__).resolve().parent / "foxglove_schemas"
+FOXGLOVE_SCHEMAS = data_dir("foxglove_schemas")
 
 
 def official_schema_bytes(name: str) -> bytes:

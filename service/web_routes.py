@@ -19,9 +19,10 @@ from pathlib import Path
 from fastapi import APIRouter, Request, Response
 
 from antpath.service.errors import NotFound
+from antpath.service.resources import data_dir
 
-WEB_DIR = Path(__file__).resolve().parent / "web"
-EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
+WEB_DIR = data_dir("web")
+EXAMPLES_DIR = data_dir("examples")
 
 MEDIA_TYPES = {
     ".html": "text/html; charset=utf-8",

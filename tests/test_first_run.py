@@ -6,6 +6,7 @@ from __future__ import annotations
 import fnmatch
 import io
 import re
+import runpy
 import tomllib
 from pathlib import Path
 
@@ -30,7 +31,7 @@ def test_every_data_file_is_declared_package_data() -> None:
     """Data folders are namespace packages with their own package-data (no setuptools
     BuildBackendWarning 'Package ... is absent from the packages configuration')."""
     conf = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    assert conf["packages"]["find"]["namespaces"] is True
+    packages = set(runpy.run_path(str(ROOT / "setup.py"))["packages"]())
     data = conf["package-data"]
     service = ROOT / "service"
     for folder in ("examples", "foxglove_schemas"):
@@ -38,7 +39,7 @@ def test_every_data_file_is_declared_package_data() -> None:
             if f.is_dir() or "__pycache__" in f.parts:
                 continue
             package = ".".join(("antpath", "service", *f.parent.relative_to(service).parts))
-            assert package in data, f
+            assert package in data and package in packages, f
             assert any(fnmatch.fnmatch(f.name, pat) for pat in data[package]), f
 
 

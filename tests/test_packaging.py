@@ -8,6 +8,7 @@ hides a missing dependency), and drives it from a folder outside the repository.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import venv
@@ -99,3 +100,23 @@ def test_wheel_installs_and_runs_without_the_repository(dist: Path, tmp_path: Pa
                           capture_output=True, text=True, timeout=600)
     assert demo.returncode == 0, demo.stderr[-3000:]
     assert sorted(p.name for p in (work / "demo").glob("*.mcap")), demo.stdout
+
+
+def test_no_tracked_symlink_and_one_name_per_module() -> None:
+    """The package maps folders (setup.py), it does not link them: a checkout without
+    symlink support still imports, and no module is importable under a second name."""
+    if not (ROOT / ".git").exists():
+        pytest.fail("run from a git checkout")
+    staged = subprocess.run(["git", "-C", str(ROOT), "ls-files", "-s"], check=True,
+                            capture_output=True, text=True).stdout.splitlines()
+    assert [line for line in staged if line.startswith("120000")] == []
+    bare = re.compile(r"^\s*(from|import)\s+(geometry|aco|service)\b", re.M)
+    files = subprocess.run(["git", "-C", str(ROOT), "ls-files", "*.py"], check=True,
+                           capture_output=True, text=True).stdout.split()
+    offenders = [f for f in files if bare.search((ROOT / f).read_text(encoding="utf-8"))]
+    assert offenders == []
+    code = ("import sys, antpath.service.cli, antpath.facade, bench.bench_aco; "
+            "print([m for m in sys.modules if m.split('.')[0] in ('geometry', 'aco', 'service')])")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True,
+                         capture_output=True, text=True).stdout.strip()
+    assert out == "[]"

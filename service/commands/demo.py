@@ -25,9 +25,10 @@ from antpath.geometry.world import World
 from antpath.service.commands.plan import write_waypoints_txt
 from antpath.service.planning import PlanRequest, execute_plan
 from antpath.service.progress import ProgressBar, want_progress
+from antpath.service.resources import data_dir
 from antpath.service.scenefile import load_scene_file
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = data_dir("examples")
 
 #: Four targets in the RS010N workspace (cell centres), each leg blocked by one obstacle:
 #: the box between 1 and 2, the cylinder between 2 and 3, the sphere between 3 and 4.
