@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.antpath-installed
 
-.PHONY: demo test lint bench lock openapi clean web-vendor
+.PHONY: demo test check lint bench lock openapi clean web-vendor system-deps
 
 JS := bench/js
 JS_STAMP := $(JS)/node_modules/.package-lock.json
@@ -30,8 +30,28 @@ $(JS_STAMP): $(JS)/package.json $(JS)/package-lock.json
 demo: $(STAMP)
 	$(BIN)/antpath demo
 
-test: $(STAMP) $(JS_STAMP) lint
+# What the tests need beyond Python: Debian's Chromium (the workbench tests drive it; never a
+# browser download) and Node.js with npm (the TypeScript recording check). Installed with
+# apt-get when this user may (root, or sudo without a password); otherwise one line says
+# exactly what to install, and the tests do not start.
+SYSTEM_PKGS = $(if $(wildcard /usr/bin/chromium),,chromium) $(if $(shell command -v npm),,nodejs npm)
+system-deps:
+	@if [ -n "$(strip $(SYSTEM_PKGS))" ]; then \
+	  if [ "$$(id -u)" -eq 0 ]; then SUDO=""; \
+	  elif sudo -n true 2>/dev/null; then SUDO="sudo"; \
+	  else echo "antpath: make test needs Debian packages: sudo apt-get install $(strip $(SYSTEM_PKGS))" >&2; exit 2; fi; \
+	  echo "antpath: installing $(strip $(SYSTEM_PKGS)) (Debian packages, once)"; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $(SYSTEM_PKGS) >/dev/null; \
+	fi
+
+# Everything: lint, types and every test (browser, cluster, packaging and slow ones included).
+test: system-deps $(STAMP) $(JS_STAMP) lint
 	$(BIN)/python -m pytest -q
+
+# The quick signal (a few minutes): lint, types and the tests not marked slow, browser,
+# cluster or packaging (tests/conftest.py says which files carry which mark).
+check: $(STAMP) lint
+	$(BIN)/python -m pytest -q -m "not slow and not browser and not cluster and not packaging"
 
 # mypy cannot follow a package-dir mapping, so it checks a tree of links built here (under
 # .venv, never tracked) that has the installed layout: antpath/{geometry,aco,service}.

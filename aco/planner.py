@@ -17,7 +17,8 @@ from antpath.aco.errors import ACOError, AntsFailedError, NoPathError, Parameter
 from antpath.aco.exact import CostToGo
 from antpath.aco.graph import MoveGraph, move_graph, path_length
 from antpath.aco.order import OrderOptions
-from antpath.aco.params import SMOOTH_DEFAULT, Params, check_smoothing, preset_params
+from antpath.aco.params import Params
+from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
 from antpath.aco.result import (
     ColonyEvent,
     LegResult,
@@ -30,12 +31,10 @@ if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
 
 __all__ = ["PAPER_AUTO_MAX_WALKS", "PLAN_ORDER", "paper_auto_walks", "plan",
-           "resolve_waypoints"]  # the auto-mode names re-exported from aco.auto
+           "resolve_waypoints", "solve"]  # the auto-mode names re-exported from aco.auto
 
-MODES = ("manual", "auto")
 #: Most legs whose cost-to-go field the taut stage computes for its any-angle search.
 FIELD_LEGS = 4
-ENDS = ("free", "fixed")
 
 
 def resolve_waypoints(grid: Grid, waypoints: NDArray[Any]) -> NDArray[np.int64]:
@@ -245,29 +244,49 @@ def plan(grid: Grid, waypoints: NDArray[Any], *, mode: str = "manual", end: str 
         No collision-free path for a leg (``AntsFailedError``: one exists, the ants found
         none).
     """
-    t0 = time.perf_counter()
-    p = preset_params(preset, params)
-    if mode not in MODES:
-        raise ParameterError(f"must be one of {MODES}, got {mode!r}", field="mode")
-    if end not in ENDS:
-        raise ParameterError(f"must be one of {ENDS}, got {end!r}", field="end")
-    if not isinstance(closed, bool):
-        raise ParameterError(f"must be a bool, got {closed!r}", field="closed")
-    if closed and end == "fixed":
-        raise ParameterError("a closed tour ends at its start; use end='free'", field="end")
-    if not isinstance(rng, np.random.Generator):
-        raise ParameterError("must be a numpy.random.Generator", field="rng")
     if smooth is True and segment_free is None:
         raise ParameterError("smoothing needs a segment_free callable", field="segment_free")
-    do_smooth = (SMOOTH_DEFAULT[preset] if smooth is None else bool(smooth))
-    do_smooth = do_smooth and segment_free is not None
-    method, budget = check_smoothing(smoothing, taut_budget)
-    exact = p.exact
+    checked = validate(grid, Problem(waypoints, mode=mode, end=end, closed=closed),
+                       Settings(preset=preset, params=params, smooth=smooth,
+                                smoothing=smoothing, taut_budget=taut_budget))
+    return solve(grid, checked, segment_free=segment_free, rng=rng, observer=observer,
+                 order_options=order_options)
+
+
+def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None = None,
+          rng: np.random.Generator, observer: PlanObserver | None = None,
+          order_options: OrderOptions | None = None) -> PlanResult:
+    """Solve a plan checked by :func:`aco.problem.validate` (nothing is checked again).
+
+    Parameters
+    ----------
+    grid : Grid
+        The grid the plan was validated on.
+    plan : ValidatedPlan
+    segment_free : callable, optional
+        ``(a (M, 3), b (M, 3)) -> (M,) bool``; without it the legs are not smoothed.
+    rng : numpy.random.Generator
+        The only source of randomness.
+    observer : callable, optional
+        Receives the plan's events (see :func:`plan`).
+    order_options : OrderOptions, optional
+        Limits of the order solver in auto mode (default :data:`PLAN_ORDER`).
+
+    Returns
+    -------
+    PlanResult
+    """
+    t0 = time.perf_counter()
+    if not isinstance(rng, np.random.Generator):
+        raise ParameterError("must be a numpy.random.Generator", field="rng")
     order_options = PLAN_ORDER if order_options is None else order_options
     if not isinstance(order_options, OrderOptions):
         raise ParameterError("must be an OrderOptions", field="order_options")
-
-    idx = resolve_waypoints(grid, waypoints)
+    p, mode, end, closed, preset = plan.params, plan.mode, plan.end, plan.closed, plan.preset
+    do_smooth = plan.smooth and segment_free is not None
+    method, budget = plan.smoothing, plan.taut_budget
+    exact = p.exact
+    idx = plan.targets
     k = idx.size
     graph = move_graph(grid)
     legs = _Legs(graph, idx, p, exact, rng, observer, t0)

@@ -34,12 +34,12 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from antpath.aco.params import PRESETS, Params
     from antpath.facade import Planner, certify, example, load_scene, plan
+    from antpath.geometry.collision import Certificate
     from antpath.geometry.errors import AntpathError
     from antpath.geometry.grid import Grid, build_grid
     from antpath.geometry.scene import Scene
-    from antpath.geometry.world import Certificate
-    from antpath.service.report import PlanReport
-    from antpath.service.request import PlanRequest
+    from antpath.report import PlanReport
+    from antpath.request import PlanRequest
 
 __all__ = [
     "PRESETS",
@@ -65,8 +65,8 @@ _LAZY = {
     "PRESETS": "antpath.aco.params", "Params": "antpath.aco.params",
     "AntpathError": "antpath.geometry.errors",
     "Grid": "antpath.geometry.grid", "build_grid": "antpath.geometry.grid",
-    "Scene": "antpath.geometry.scene", "Certificate": "antpath.geometry.world",
-    "PlanReport": "antpath.service.report", "PlanRequest": "antpath.service.request",
+    "Scene": "antpath.geometry.scene", "Certificate": "antpath.geometry.collision",
+    "PlanReport": "antpath.report", "PlanRequest": "antpath.request",
     "Planner": "antpath.facade", "certify": "antpath.facade", "example": "antpath.facade",
     "load_scene": "antpath.facade", "plan": "antpath.facade",
 }

@@ -7,7 +7,7 @@ give the same path for the same inputs and seed, bit for bit.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -15,11 +15,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
+from antpath.geometry.collision import Certificate, World
 from antpath.geometry.grid import Grid, build_grid
 from antpath.geometry.scene import Scene, parse_scene
-from antpath.geometry.world import Certificate, World
-from antpath.service.report import PlanReport
-from antpath.service.request import PlanRequest
+from antpath.report import PlanReport
+from antpath.request import PlanRequest, request_fields
 
 __all__ = ["Planner", "certify", "example", "load_scene", "plan"]
 
@@ -134,77 +134,52 @@ class Planner:
             self._grid = build_grid(self.scene, world=self.world)
         return self._grid
 
-    def request(self, waypoints: ArrayLike | None = None, *,
-                points: Sequence[int] | None = None, mode: str = "manual", end: str = "free",
-                closed: bool = False, preset: str = "default", smooth: bool | None = None,
-                seed: int | None = None, params: Mapping[str, float] | None = None,
-                smoothing: str = "taut", taut_budget: int | None = None) -> PlanRequest:
-        """The :class:`PlanRequest` of these arguments, seeded (a fresh seed when none)."""
-        wp = None
-        if waypoints is not None:
-            arr = np.asarray(waypoints, np.float64).reshape(-1, 3)
-            wp = tuple((float(x), float(y), float(z)) for x, y, z in arr)
-        return PlanRequest(waypoints=wp, points=None if points is None else tuple(
-            int(p) for p in points), mode=mode, end=end, closed=closed, preset=preset,
-            smooth=smooth, seed=seed, params=dict(params or {}), smoothing=smoothing,
-            taut_budget=taut_budget).with_seed()
+    def request(self, waypoints: ArrayLike | None = None, **options: Any) -> PlanRequest:
+        """The seeded :class:`PlanRequest` of :meth:`plan`'s arguments (a fresh seed when none)."""
+        return PlanRequest.from_options(waypoints, **options).with_seed()
 
-    def plan(self, waypoints: ArrayLike | None = None, *, points: Sequence[int] | None = None,
-             mode: str = "manual", end: str = "free", closed: bool = False,
-             preset: str = "default", smooth: bool | None = None, seed: int | None = None,
-             params: Mapping[str, float] | None = None, record: str | Path | None = None,
-             observer: Any = None, smoothing: str = "taut",
-             taut_budget: int | None = None) -> PlanReport:
+    def plan(self, waypoints: ArrayLike | None = None, *, record: str | Path | None = None,
+             observer: Any = None, **options: Any) -> PlanReport:
         """Plan the shortest certified path through the waypoints.
 
         Parameters
         ----------
         waypoints : (K, 3) array_like of float, optional
             World coordinates; or give ``points`` (1-based movement point numbers).
-        mode : {"manual", "auto"}
-            The given order, or the best order (auto: open from the first waypoint, or
-            ``end="fixed"`` to keep the last one last, or ``closed=True`` for a tour).
-        preset : {"default", "paper", "exact"}
-            The solver (docs/algorithm.md).
-        smooth : bool, optional
-            Smooth the grid path against the real shapes (the preset's default if None).
-        seed : int, optional
-            The seed; the same seed gives the same path bit for bit. A fresh one is drawn
-            (and reported in the result) when omitted.
-        params : Mapping, optional
-            Solver parameters to override (the API's names: ``colonies``, ``ants``, ...).
         record : str or Path, optional
             Write the run's MCAP recording there (docs/mcap.md).
         observer : callable, optional
-            Receives the plan's events (``aco.ColonyEvent``, ``aco.TspEvent``).
-        smoothing : {"taut", "shortcut"}
-            How to smooth: the taut stage (vertex shortcut, any-angle corridor, continuous
-            tautening) or the vertex shortcut alone.
-        taut_budget : int, optional
-            Segment tests per leg for the taut stage (``None``: the default).
+            Receives the plan's events (``aco.ColonyEvent``, ``aco.TspEvent``, ...).
+        **options
+            The fields of :class:`antpath.PlanRequest` (listed below, generated from
+            :func:`antpath.request.request_fields`).
 
         Returns
         -------
         PlanReport
+
+        Raises
+        ------
+        AntpathError
+            Bad input; ``field`` names the culprit (an unknown keyword too).
         """
         from antpath.service.planning import plan_report, validate_request
 
-        request = self.request(waypoints, points=points, mode=mode, end=end, closed=closed,
-                               preset=preset, smooth=smooth, seed=seed, params=params,
-                               smoothing=smoothing, taut_budget=taut_budget)
-        if record is None:  # plan_report validates the request itself
+        request = self.request(waypoints, **options)
+        checked = validate_request(self.grid, request)  # before a recording file is opened
+        if record is None:
             return plan_report(self.scene, self.grid, request, world=self.world,
-                               observer=observer)
-        validate_request(self.grid, request)  # before a recording file is opened
-        from antpath.service.planning import Tee
-        from antpath.service.recording import PlanRecorder
+                               observer=observer, checked=checked)
+        from antpath.service.errors import UserError
 
-        with open(record, "wb") as f, PlanRecorder(f, scene=self.scene, request=request,
-                                                   grid=self.grid) as recorder:
-            report = plan_report(self.scene, self.grid, request, world=self.world,
-                                 observer=Tee(recorder, observer))
-            recorder.result(report.to_doc())
-        return report
+        try:
+            f = open(record, "wb")  # noqa: SIM115 (closed below)
+        except OSError as exc:
+            raise UserError(f"cannot write {str(record)!r}: {exc.strerror or exc}",
+                            field="record") from None
+        with f:
+            return plan_report(self.scene, self.grid, request, world=self.world,
+                               observer=observer, checked=checked, record=f)
 
     def certify(self, path: ArrayLike) -> Certificate:
         """Check a polyline of tool centres against the original shapes (python-fcl).
@@ -247,3 +222,21 @@ def certify(scene: Scene | str | Path | Mapping[str, Any], path: ArrayLike) -> C
     True
     """
     return Planner(scene).certify(path)
+
+
+def _option_docs() -> str:
+    """The numpydoc lines of :meth:`Planner.plan`'s keywords, from the request's field table."""
+    lines = []
+    for f in request_fields():
+        if f.name == "waypoints":
+            continue
+        kind = {"choice": "{" + ", ".join(f'"{c}"' for c in f.choices) + "}",
+                "bool": "bool", "optional-bool": "bool, optional", "int": "int, optional",
+                "points": "sequence of int, optional", "params": "Mapping, optional"}[f.kind]
+        lines += [f"        {f.name} : {kind}", f"            {f.help[0].upper()}{f.help[1:]}."]
+    return "\n".join(lines)
+
+
+Planner.plan.__doc__ = (Planner.plan.__doc__ or "").replace(
+    "        Returns\n", "        Keyword options\n        ---------------\n" + _option_docs()
+    + "\n\n        Returns\n", 1)

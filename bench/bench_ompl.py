@@ -1,13 +1,13 @@
 """antpath against OMPL 2.x sampling planners in the same world, for the same start and goal.
 
-State validity: :meth:`geometry.world.World.points_blocked` (the same exact tool-vs-shape test
+State validity: :meth:`geometry.collision.World.points_blocked` (the same exact tool-vs-shape test
 the grid uses); motion validity: :meth:`World.segments_free`, exact for the swept tool (finer
 than any grid pitch). Planners: RRT*, BIT*, PRM* with the path-length objective, budgets of 1 s
 and 5 s (5 s only on the exact-answer scenes), seeds via ``ompl.util.RNG.setSeed``, then
 ``SimpleSetup.simplifySolution`` followed by ``PathSimplifier.simplifyMax`` (OMPL's strongest
 simplifier: shortcuts, rope shortcuts, vertex collapse until nothing improves). Every simplified
 path is certified with ``World.certify`` (FCL). antpath: ``service.planning.plan_report`` (what
-``run_plan`` renders) with the default preset (taut stage, certified), the same with
+``plan_report`` renders) with the default preset (taut stage, certified), the same with
 ``smoothing="shortcut"`` (the vertex shortcut alone), and a reference run with a taut budget
 of 100,000 tests; the taut stage's own time is ``PlanResult.taut_seconds`` of the same plan.
 The exact-answer scenes (``bench/exact_scenes.py``: one box, a wall with one hole, a slot)
@@ -120,7 +120,8 @@ def _query(name: str) -> tuple[Any, Any, np.ndarray, np.ndarray, str, float | No
 
 def _antpath_runs(scene: Any, grid: Any, world: Any, a: np.ndarray, b: np.ndarray,
                   seeds: int, **opts: Any) -> list[dict[str, Any]]:
-    from antpath.service.planning import PlanRequest, plan_report
+    from antpath.request import PlanRequest
+    from antpath.service.planning import plan_report
 
     req = PlanRequest(waypoints=(tuple(map(float, a)), tuple(map(float, b))), preset="default",
                       **opts)
@@ -142,7 +143,7 @@ def run_query(name: str, budgets: tuple[float, ...], seeds: int) -> dict[str, An
     from ompl import geometric as og
     from ompl import util as ou
 
-    from antpath.geometry.world import World
+    from antpath.geometry.collision import World
 
     scene, grid, a, b, descr, exact = _query(name)
     world = World(scene)
@@ -208,8 +209,8 @@ def write_log(q: dict[str, Any], path: Path) -> None:
              f"Starting at {datetime.datetime.now().strftime('%Y-%m-%d %H:%M:%S')}",
              "<<<|", f"Scene {q['descr']}; state validity World.points_blocked, motion "
              "validity World.segments_free (exact); path length objective. Planner names "
-             "carry their time budget; antpath_default is service.planning.run_plan "
-             "(default preset, smoothed, certified; its certificate is run_plan's).", "|>>>",
+             "carry their time budget; antpath_default is service.planning.plan_report "
+             "(default preset, smoothed, certified; its certificate is plan_report's).", "|>>>",
              "<<<|", machine(), "|>>>",
              f"{q['seeds']} is the random seed",
              f"{budget:g} seconds per run", "8192 MB per run",

@@ -48,10 +48,10 @@ class InProcess:
     def __init__(self, doc: dict[str, Any], points: list[int] | None = None) -> None:
         import numpy as np
 
+        from antpath.geometry.collision import World
         from antpath.geometry.grid import build_grid
         from antpath.geometry.scene import parse_scene
-        from antpath.geometry.world import World
-        from antpath.service.planning import PlanRequest
+        from antpath.request import PlanRequest
 
         self.scene = parse_scene(doc)
         self.world = World(self.scene)
@@ -64,22 +64,22 @@ class InProcess:
         self.recorded()  # warm-up (numba)
 
     def recorded(self) -> float:
-        from antpath.service.planning import execute_plan
+        from antpath.service.planning import plan_report
 
         t = time.perf_counter()
-        execute_plan(self.scene, self.grid, self.req, mcap=io.BytesIO(), world=self.world)
+        plan_report(self.scene, self.grid, self.req, record=io.BytesIO(), world=self.world)
         return time.perf_counter() - t
 
     def plain(self) -> float:
-        from antpath.service.planning import run_plan
+        from antpath.service.planning import plan_report
 
         t = time.perf_counter()
-        run_plan(self.scene, self.grid, self.req, world=self.world)
+        plan_report(self.scene, self.grid, self.req, world=self.world)
         return time.perf_counter() - t
 
 
 def latency(base: str, scene_id: str, runs: int, local: InProcess) -> dict[str, float]:
-    """Medians of API, in-process (recorded) and run_plan, interleaved run by run so that
+    """Medians of API, in-process (recorded) and plan_report, interleaved run by run so that
     other load on the machine hits all three alike."""
     api, rec, plain = [], [], []
     with httpx.Client(base_url=base, timeout=120) as c:
@@ -167,11 +167,11 @@ def main() -> int:
     print("scene: paper75 (75 points, 5x5x3, connectivity paper), points 1 -> 50, "
           "manual, preset paper (100 colonies x 40 ants), grid cached")
     print(f"in-process execute_plan (with recording): median {t_rec * 1000:.1f} ms "
-          f"(run_plan without recording {t_plain * 1000:.1f} ms), {args.runs} runs, "
+          f"(plan_report without recording {t_plain * 1000:.1f} ms), {args.runs} runs, "
           "interleaved with the API runs")
     print(f"POST /plans?wait over loopback: median {t_api * 1000:.1f} ms, {args.runs} runs, "
           f"{args.workers} workers")
-    print(f"ratio API / in-process: {t_api / t_rec:.3f} (target <= 1.2); vs run_plan "
+    print(f"ratio API / in-process: {t_api / t_rec:.3f} (target <= 1.2); vs plan_report "
           f"{t_api / t_plain:.3f}")
     print(f"workcell rs010n ({' x '.join(map(str, cell.grid.cells))} cells, points "
           f"{cell.body['points'][0]} -> {cell.body['points'][1]}, preset paper): API median "

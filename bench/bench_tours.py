@@ -180,8 +180,8 @@ def plan_child(k: int) -> dict[str, Any]:
     from antpath import aco
     from antpath.aco.order import find_order
     from antpath.aco.planner import PLAN_ORDER
+    from antpath.geometry.collision import World
     from antpath.geometry.grid import build_grid
-    from antpath.geometry.world import World
     from bench.scenes import workcell
 
     t = time.perf_counter()

@@ -16,11 +16,14 @@ from pydantic import (
     Field,
     StrictBool,
     Tag,
+    TypeAdapter,
     create_model,
     model_validator,
 )
 
-from antpath.aco.params import PARAMETERS, TAUT_BUDGET_DEFAULT, TAUT_BUDGET_MAX, ParamSpec
+from antpath.aco.params import PARAMETERS, ParamSpec
+from antpath.report import LegDoc, PlanDoc
+from antpath.request import PlanRequest, RequestField, request_fields
 
 #: The largest magnitude accepted for a coordinate, size or parameter (an "absurd" bound).
 MAX_ABS = 1e9
@@ -260,33 +263,46 @@ def params_dict(params: BaseModel) -> dict[str, Any]:
     return params.model_dump(by_alias=True, exclude_none=True)
 
 
-class PlanIn(_In):
-    scene_id: Id
-    waypoints: Annotated[list[Vec3], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None = \
-        Field(None, description="world coordinates [[x, y, z], ...]")
-    points: Annotated[list[PointNumber], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None \
-        = Field(None, description="1-based movement point numbers (instead of waypoints)")
-    mode: Literal["manual", "auto"] = "manual"
-    end: Literal["free", "fixed"] = "free"
-    closed: StrictBool = False
-    preset: Literal["paper", "default", "exact"] = "default"
-    smooth: StrictBool | None = None
-    smoothing: Literal["taut", "shortcut"] = Field(
-        "taut", description="how to smooth: taut (vertex shortcut, any-angle corridor, "
-        "continuous tautening) or shortcut (the vertex shortcut alone)")
-    taut_budget: Annotated[int, Field(ge=0, le=TAUT_BUDGET_MAX)] | None = Field(
-        None, description="segment tests per leg for the taut stage (default "
-        f"{TAUT_BUDGET_DEFAULT})")
-    seed: Annotated[int, Field(ge=0, lt=2**63)] | None = Field(
-        None, description="random seed; a fresh one is drawn (and reported) when omitted")
-    params: ParamsIn = Field(  # type: ignore[valid-type]
-        default_factory=lambda: ParamsIn.model_validate({}))
+def _request_field(f: RequestField) -> tuple[Any, Any]:
+    """The pydantic type and field of one plan request field (antpath.request)."""
+    kind: Any
+    if f.kind == "waypoints":
+        kind = Annotated[list[Vec3], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None
+    elif f.kind == "points":
+        kind = Annotated[list[PointNumber], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None
+    elif f.kind == "params":
+        return (ParamsIn, Field(default_factory=lambda: ParamsIn.model_validate({}),
+                                description=f.help))
+    elif f.kind == "choice":
+        kind = Literal[f.choices]  # type: ignore[valid-type]
+    elif f.kind == "bool":
+        kind = StrictBool
+    elif f.kind == "optional-bool":
+        kind = StrictBool | None
+    else:  # int, optional
+        kind = Annotated[int, Field(ge=f.low, le=f.high)] | None
+    return (kind, Field(f.default, description=f.help))
 
-    @model_validator(mode="after")
-    def _one_target_kind(self) -> PlanIn:
-        if (self.waypoints is None) == (self.points is None):
-            raise ValueError("give exactly one of waypoints or points")
-        return self
+
+def _one_target_kind(self: Any) -> Any:
+    if (self.waypoints is None) == (self.points is None):
+        raise ValueError("give exactly one of waypoints or points")
+    return self
+
+
+#: A plan request: the scene and one field per field of antpath.request.PlanRequest
+#: (generated, so the API, the CLI and the facade take the same fields).
+PlanIn: type[BaseModel] = create_model(  # type: ignore[call-overload]
+    "PlanIn", __base__=_In,
+    __validators__={"one_target_kind": model_validator(mode="after")(_one_target_kind)},
+    scene_id=(Id, ...), **{f.name: _request_field(f) for f in request_fields()})
+
+
+def plan_request(body: BaseModel) -> PlanRequest:
+    """The :class:`PlanRequest` of a validated ``PlanIn``, seeded."""
+    values = {f.name: getattr(body, f.name) for f in request_fields()}
+    values["params"] = params_dict(values["params"])
+    return PlanRequest.from_options(values.pop("waypoints"), **values).with_seed()
 
 
 PlanStatus = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -317,48 +333,13 @@ class Progress(BaseModel):
         default_factory=list, description="auto mode: progress of each stage started so far")
 
 
-class LegOut(BaseModel):
-    """One leg of a plan's result (``antpath plan --json`` legs)."""
-
-    model_config = ConfigDict(extra="allow", populate_by_name=True)
-
-    from_: int = Field(alias="from", description="0-based input index of the leg's start")
-    to: int = Field(description="0-based input index of the leg's end")
-    length: float = Field(description="length of the returned (smoothed) leg")
-    grid_length: float = Field(description="length of the ants' grid path")
-    optimum: float = Field(description="exact grid optimum of the leg (Dijkstra)")
-    gap: float = Field(description="grid_length / optimum - 1")
-    points: list[int] = Field(description="the grid path, 1-based movement point numbers")
-    history: list[float | None] = Field(description="best length per colony (Ddiag)")
-
-
-class PlanResultOut(BaseModel):
-    """A finished plan: the object ``antpath plan --json`` prints (service/report.py)."""
-
-    model_config = ConfigDict(extra="allow")
-
-    waypoints: list[list[float]] = Field(description="vertices of the returned path [[x,y,z]]")
-    points: list[int] = Field(description="their 1-based movement point numbers")
-    order: list[int] = Field(description="0-based input waypoints in visiting order")
-    length: float
-    grid_length: float
-    legs: list[LegOut]
-    mode: str
-    end: str
-    closed: bool
-    preset: str
-    smooth: bool
-    seed: int
-    params: dict[str, Any]
-    seconds: float
-    tsp_history: list[float | None] | None = None
-    optimal_order_length: float | None = None
-    min_clearance: float | None = Field(
-        description="certified smallest distance between the swept tool and any obstacle")
-    safety_margin: float = Field(
-        0.0, description="the scene's safety margin: min_clearance exceeds it (tool's own)")
-    waypoint_clearance: list[float | None]
-    scene_hash: str
+# The result's schema is generated from the typed document the core writes
+# (antpath.report.PlanDoc, LegDoc): no field can be sent without being declared.
+LegDoc.__pydantic_config__ = ConfigDict(  # type: ignore[attr-defined]
+    title="LegOut", extra="forbid")
+PlanDoc.__pydantic_config__ = ConfigDict(  # type: ignore[attr-defined]
+    title="PlanResultOut", extra="forbid", use_attribute_docstrings=True)
+PlanResultOut = TypeAdapter(PlanDoc)
 
 
 class PlanOut(BaseModel):
@@ -367,7 +348,7 @@ class PlanOut(BaseModel):
     status: PlanStatus
     progress: Progress
     error: Problem | None = Field(None, description="set when failed")
-    result: PlanResultOut | None = Field(
+    result: PlanDoc | None = Field(
         None, description="set when done: the object `antpath plan --json` prints")
     request: dict[str, Any] = Field(description="the request, with its seed")
     created_at: float

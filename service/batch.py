@@ -28,9 +28,10 @@ from pathlib import Path
 from typing import IO, Any
 
 from antpath.geometry.grid import build_grid
+from antpath.request import PlanRequest
 from antpath.service.errors import UserError
 from antpath.service.executor import Executor, LocalExecutor, Lost, map_tasks
-from antpath.service.planning import PlanRequest, validate_request
+from antpath.service.planning import validate_request
 from antpath.service.scenefile import load_scene_file
 from antpath.service.worker import plain_plan_job
 

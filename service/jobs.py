@@ -33,7 +33,8 @@ from typing import Any
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
 from antpath.geometry.grid import Grid, load_npz
 from antpath.geometry.scene import MeshObstacle, MeshSource, parse_scene
-from antpath.service.api_models import PlanIn, SceneIn, params_dict
+from antpath.request import PlanRequest
+from antpath.service.api_models import PlanIn, SceneIn, plan_request
 from antpath.service.errors import Unavailable, UserError
 from antpath.service.executor import (
     RETRIES,
@@ -43,7 +44,7 @@ from antpath.service.executor import (
     WorkerDied,
     open_executor,
 )
-from antpath.service.planning import PlanRequest, validate_request
+from antpath.service.planning import validate_request
 from antpath.service.problems import problem
 from antpath.service.store import CANCEL_SHUTDOWN, PlanRow, SceneRow, Store, write_atomic
 from antpath.service.worker import (
@@ -242,17 +243,12 @@ class Jobs:
 
     # -------------------------------------------------------------- plans
 
-    async def submit_plan(self, body: PlanIn) -> PlanRow:
-        scene_row = self.store.find_scene(body.scene_id)
+    async def submit_plan(self, body: PlanIn) -> PlanRow:  # type: ignore[valid-type]
+        scene_row = self.store.find_scene(body.scene_id)  # type: ignore[attr-defined]
         if scene_row is None:
-            raise UserError(f"no scene {body.scene_id!r}", field="scene_id")
-        request = PlanRequest(
-            waypoints=None if body.waypoints is None else tuple(
-                (float(x), float(y), float(z)) for x, y, z in body.waypoints),
-            points=None if body.points is None else tuple(body.points),
-            mode=body.mode, end=body.end, closed=body.closed, preset=body.preset,
-            smooth=body.smooth, seed=body.seed, params=params_dict(body.params),
-            smoothing=body.smoothing, taut_budget=body.taut_budget).with_seed()
+            raise UserError(f"no scene {body.scene_id!r}",  # type: ignore[attr-defined]
+                            field="scene_id")
+        request = plan_request(body)
         grid = self._grids.get(scene_row.content_hash)
         if grid is not None and grid.n_points <= 200_000:
             validate_request(grid, request, max_ant_walks=self.max_ant_walks)  # < 1 ms

@@ -1,37 +1,37 @@
-"""The one place where a plan is wired: grid + World + aco.plan + certification.
+"""The one place where a plan is wired: validate once, then grid + World + aco + certificate.
 
-The CLI, the API workers and replay all call :func:`run_plan`, so the same inputs and seed
-give the same path, bit for bit, everywhere.
+The CLI, the API workers, replay, the sweep and the facade all call :func:`plan_report`
+(recorded to MCAP when given a file), so the same inputs and seed give the same path, bit
+for bit, everywhere. :func:`validate_request` checks a request against a grid once, into
+the :class:`antpath.aco.ValidatedPlan` that :func:`plan_report` and the solver trust.
 """
 
 from __future__ import annotations
 
 import time
-from typing import IO, Any
+from typing import IO
 
 import numpy as np
 
 from antpath import aco
 from antpath.aco.errors import ACOError
-from antpath.aco.params import PARAMETERS, check_smoothing, with_overrides
-from antpath.aco.planner import PAPER_AUTO_MAX_WALKS, paper_auto_walks, resolve_waypoints
+from antpath.aco.params import PARAMETERS, with_overrides
+from antpath.aco.planner import PAPER_AUTO_MAX_WALKS, paper_auto_walks
+from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
+from antpath.geometry.collision import World
 from antpath.geometry.grid import Grid
 from antpath.geometry.scene import Scene
-from antpath.geometry.world import World
-from antpath.service.report import PlanReport
-from antpath.service.request import PlanRequest
+from antpath.report import PlanReport
+from antpath.request import PlanRequest
 
-__all__ = ["ENDS", "MAX_MATRIX_WORK", "MODES", "PARAM_NAMES", "PlanReport", "PlanRequest", "Tee",
-           "UnsafePathError", "check_auto_work", "execute_plan", "plan_report", "run_plan",
-           "solver_params", "validate_request"]
+__all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walks",
+           "check_auto_work", "plan_report", "solver_params", "validate_request"]
 
 #: The public names of the solver parameters a request may override (aco.params.PARAMETERS).
 PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
 #: Most work of an auto plan's leg matrix: targets x free points (one Dijkstra per target;
 #: 1,000 targets on a 50^3 grid are 1.25e8, about half a minute on one core).
 MAX_MATRIX_WORK = 1_000_000_000
-MODES = ("manual", "auto")
-ENDS = ("free", "fixed")
 
 
 class UnsafePathError(RuntimeError):
@@ -108,39 +108,43 @@ def check_auto_work(grid: Grid, request: PlanRequest, params: aco.Params, k: int
 
 
 def validate_request(grid: Grid, request: PlanRequest, *,
-                     max_ant_walks: int | None = None) -> aco.Params:
-    """Check a request before it is queued: parameters, mode, and every waypoint.
+                     max_ant_walks: int | None = None) -> ValidatedPlan:
+    """Check a request against a grid, once: choices, parameters, every waypoint, the work.
 
     ``max_ant_walks`` bounds the work of one plan (see :func:`ant_walks`); the API sets it
     so that no single request can hold a worker for hours. Auto plans are always held to
-    :func:`check_auto_work`. Raises the ``aco`` or
-    ``geometry`` error that names the field.
+    :func:`check_auto_work`.
+
+    Returns
+    -------
+    aco.ValidatedPlan
+        What :func:`plan_report` and the solver trust.
+
+    Raises
+    ------
+    AntpathError
+        The ``aco`` or ``geometry`` error that names the field (``params.NAME`` for a
+        parameter).
     """
-    if request.mode not in MODES:
-        raise ACOError(f"unknown mode {request.mode!r}; one of {list(MODES)}", field="mode")
-    if request.end not in ENDS:
-        raise ACOError(f"unknown end {request.end!r}; one of {list(ENDS)}", field="end")
-    if request.closed and request.end == "fixed":
-        raise ACOError("a closed tour ends at its start; use end='free'", field="end")
     params = solver_params(request)
-    check_smoothing(request.smoothing, request.taut_budget)
-    targets = request_targets(grid, request)
-    if len(targets) < 2:
-        raise ACOError("at least two waypoints are needed", field="waypoints")
-    resolve_waypoints(grid, targets)
-    if request.mode == "auto":
-        check_auto_work(grid, request, params, len(targets))
+    checked = validate(grid, Problem(request_targets(grid, request), mode=request.mode,
+                                     end=request.end, closed=request.closed),
+                       Settings(preset=request.preset, params=params, smooth=request.smooth,
+                                smoothing=request.smoothing, taut_budget=request.taut_budget))
+    if checked.mode == "auto":
+        check_auto_work(grid, request, params, checked.k)
     if max_ant_walks is not None:
-        walks = ant_walks(request, params, len(targets))
+        walks = ant_walks(request, params, checked.k)
         if walks > max_ant_walks:
             raise ACOError(f"the plan needs {walks:,} ant walks (colonies x ants x legs); the "
                            f"limit is {max_ant_walks:,}: lower colonies or ants",
                            field="params")
-    return params
+    return checked
 
 
 def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World | None = None,
-                observer: aco.PlanObserver | None = None) -> PlanReport:
+                observer: aco.PlanObserver | None = None, record: IO[bytes] | None = None,
+                checked: ValidatedPlan | None = None) -> PlanReport:
     """Plan, smooth against the real shapes, certify, and return the typed report.
 
     Parameters
@@ -151,7 +155,13 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
     world : World, optional
         The scene's collision world, when the caller already has one.
     observer : aco.PlanObserver, optional
-        Receives the plan's events (progress bars, the MCAP recorder, the API's progress).
+        Receives the plan's events (progress bars, the API's progress).
+    record : binary file, optional
+        Record the run to MCAP there (docs/mcap.md); the recording is finished even when
+        the plan fails (the error is on its ``/log``). The one way a plan is recorded.
+    checked : aco.ValidatedPlan, optional
+        ``validate_request(grid, request)``, when the caller has validated already (it is
+        not validated again).
 
     Returns
     -------
@@ -166,14 +176,24 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
     """
     if request.seed is None:
         raise ValueError("plan_report needs a seeded request")
+    checked = validate_request(grid, request) if checked is None else checked
+    if record is None:
+        return _plan(scene, grid, request, checked, world, observer)
+    from antpath.service.recording import PlanRecorder
+
+    with PlanRecorder(record, scene=scene, request=request, grid=grid) as recorder:
+        report = _plan(scene, grid, request, checked, world, Tee(recorder, observer))
+        recorder.result(report)
+    return report
+
+
+def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan,
+          world: World | None, observer: aco.PlanObserver | None) -> PlanReport:
+    assert request.seed is not None
     t0 = time.perf_counter()
-    params = validate_request(grid, request)
     world = world if world is not None else World(scene)
-    result = aco.plan(grid, request_targets(grid, request), mode=request.mode, end=request.end,
-                      closed=request.closed, preset=request.preset, params=params,
-                      smooth=request.smooth, smoothing=request.smoothing,
-                      taut_budget=request.taut_budget, segment_free=world.segments_free,
-                      rng=np.random.default_rng(request.seed), observer=observer)
+    result = aco.solve(grid, checked, segment_free=world.segments_free,
+                       rng=np.random.default_rng(request.seed), observer=observer)
     cert = world.certify(result.waypoints)
     if not cert.safe:
         seg = cert.unsafe_segments[0]
@@ -182,12 +202,6 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
                               "obstacle; this is a bug, please report it with the recording")
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
                       scene_hash=scene.content_hash, seconds=time.perf_counter() - t0)
-
-
-def run_plan(scene: Scene, grid: Grid, request: PlanRequest, *, world: World | None = None,
-             observer: aco.PlanObserver | None = None) -> dict[str, Any]:
-    """:func:`plan_report` as its JSON document (what the CLI prints and the API stores)."""
-    return plan_report(scene, grid, request, world=world, observer=observer).to_doc()
 
 
 class Tee:
@@ -199,19 +213,3 @@ class Tee:
     def __call__(self, event: aco.PlanEvent) -> None:
         for o in self.observers:
             o(event)
-
-
-def execute_plan(scene: Scene, grid: Grid, request: PlanRequest, *, mcap: IO[bytes] | None = None,
-                 observer: Any = None, world: World | None = None) -> dict[str, Any]:
-    """:func:`run_plan`, recorded to ``mcap`` when a binary file object is given.
-
-    The recording is finished even when the plan fails (the error is on its ``/log``).
-    """
-    if mcap is None:
-        return run_plan(scene, grid, request, world=world, observer=observer)
-    from antpath.service.recording import PlanRecorder
-
-    with PlanRecorder(mcap, scene=scene, request=request, grid=grid) as recorder:
-        doc = run_plan(scene, grid, request, world=world, observer=Tee(recorder, observer))
-        recorder.result(doc)
-    return doc

@@ -1,8 +1,8 @@
 """The pictures: the 3D operating space (paper Figure 8), Ddiag and tspDdiag, sweep curves.
 
 Every function takes plain data (a :class:`geometry.scene.Scene`, a
-:class:`geometry.grid.Grid`, the result document of :func:`service.planning.run_plan`) and
-writes one PNG with the Agg backend, so ``plan --plot``, ``replay --plot``, ``demo`` and
+:class:`geometry.grid.Grid`, a plan's ``PlanReport.to_doc()``) and writes one PNG with the Agg
+backend, so ``plan --plot``, ``replay --plot``, ``demo`` and
 ``sweep`` draw the same pictures from live or recorded data.
 """
 
@@ -510,7 +510,7 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     grid : geometry.grid.Grid
         The scene's grid (point coordinates, pitch).
     result : dict
-        The result document of :func:`service.planning.run_plan`.
+        The result document of :func:`service.planning.plan_report` (``to_doc()``).
     path : str or Path
         PNG file to write (its folder must exist).
     title : str, optional
@@ -518,7 +518,7 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     view : (elev, azim), optional
         Camera in degrees; :data:`DEFAULT_VIEW` when omitted, so two pictures of one scene
         share the camera.
-    world : geometry.world.World, optional
+    world : geometry.collision.World, optional
         The scene's collision world (to find the tightest point); built when omitted.
 
     Returns
@@ -596,7 +596,7 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     tight = None
     if len(wp) and obstacles + point_obstacles:
         if world is None:
-            from antpath.geometry.world import World
+            from antpath.geometry.collision import World
 
             world = World(scene)
         tight = tightest_point(world, wp)

@@ -4,9 +4,11 @@
 The layout (channels, schemas, metadata, attachments, timestamps) is documented in
 ``docs/mcap.md``. In short::
 
-    with open(path, "wb") as f, PlanRecorder(f, scene=scene, request=req, grid=grid) as rec:
-        doc = run_plan(scene, grid, req, observer=rec)
-        rec.result(doc)
+    with open(path, "wb") as f:
+        report = plan_report(scene, grid, req, record=f)  # service.planning
+
+which opens a ``PlanRecorder(f, scene=, request=, grid=)``, passes it every event and ends
+with ``recorder.result(report)``.
 
 Every message is JSON (``json.dumps(allow_nan=False)``) with a ``jsonschema`` schema; the
 Foxglove well-known types keep their names (``foxglove.SceneUpdate``, ``foxglove.PointCloud``,
@@ -31,12 +33,13 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from antpath.aco.result import Observer
+from antpath.report import PlanReport
 from antpath.service.resources import data_dir
 
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
     from antpath.geometry.scene import Scene
-    from antpath.service.request import PlanRequest
+    from antpath.request import PlanRequest
 
 __all__ = ["FORMAT", "FRAME", "STEP_NS", "TOPICS", "PlanRecorder", "json_bytes", "mcap_bytes",
            "schema_for"]
@@ -147,7 +150,7 @@ _SCHEMAS: dict[str, dict[str, Any]] = {
         "antpath.TspColony", required=["timestamp", "colony", "colonies"]),
     "antpath.PlanResult": {
         "title": "antpath.PlanResult", "type": "object",
-        "description": "The result document of run_plan (antpath plan --json); waypoints "
+        "description": "The result document of plan_report (antpath plan --json); waypoints "
                        "in world coordinates, points 1-based.",
         "properties": {"waypoints": _arr(_arr(_NUM)), "points": _arr(_INT),
                        "order": _arr(_INT), "length": _NUM, "grid_length": _NUM,
@@ -624,8 +627,9 @@ class PlanRecorder(Observer):
     def _thick(self) -> float:
         return float(np.min(self.grid.pitch)) * 0.15
 
-    def result(self, doc: Mapping[str, Any]) -> None:
-        """Record the final result document (``run_plan``'s dict) and the final path."""
+    def result(self, report: PlanReport | Mapping[str, Any]) -> None:
+        """Record the final result (a :class:`PlanReport` or its document) and the path."""
+        doc: Mapping[str, Any] = report.to_doc() if isinstance(report, PlanReport) else report
         self.tick += 1
         ns = self.now_ns
         self._write("/plan/result", doc, ns)

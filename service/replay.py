@@ -384,10 +384,10 @@ def attachment_loader(summary: RunSummary):
 def rebuild(summary: RunSummary, *, max_cells: int | None = None,
             max_memory: int | None = DEFAULT_MAX_MEMORY) -> tuple[Any, Any, Any, Any]:
     """``(scene, grid, request, world)`` rebuilt from a recording alone."""
+    from antpath.geometry.collision import World
     from antpath.geometry.grid import build_grid
     from antpath.geometry.scene import parse_scene
-    from antpath.geometry.world import World
-    from antpath.service.planning import PlanRequest
+    from antpath.request import PlanRequest
 
     scene = parse_scene(summary.scene, load_mesh=attachment_loader(summary),
                         max_cells=max_cells, max_memory=max_memory)
@@ -470,13 +470,13 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary, *,
     """Re-run the recorded plan from the file alone and compare the results.
 
     The scene is rebuilt from the recorded scene document and the attached meshes, the
-    grid with ``build_grid`` and the plan with ``run_plan`` and the recorded request (seed
+    grid with ``build_grid`` and the plan with ``plan_report`` and the recorded request (seed
     included). ``identical`` is True when the result documents match, timing fields
     (``seconds``) aside.
     """
     from antpath.aco.errors import ACOError
     from antpath.geometry.errors import GeometryError
-    from antpath.service.planning import run_plan
+    from antpath.service.planning import plan_report
 
     summary = file if isinstance(file, RunSummary) else read_run(file)
     t0 = time.perf_counter()
@@ -490,7 +490,7 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary, *,
         diffs.append(f"grid hash: recorded {summary.grid_hash[:12]}, rebuilt "
                      f"{grid.content_hash[:12]}")
     try:
-        replayed = run_plan(scene, grid, request, world=world)
+        replayed = plan_report(scene, grid, request, world=world).to_doc()
     except (ACOError, GeometryError, UserError) as exc:
         return VerifyReport(False, diffs + [f"the re-run failed: {exc}"], summary.grid_hash,
                             grid.content_hash, summary.result, None, error=str(exc),

@@ -3,7 +3,7 @@
 A sweep is a list of *variations*, each varying one solver parameter (or several jointly,
 ``w1=w2=w3``) over a list of values while every other parameter keeps the base request's
 value, one variation at a time as in the paper. Every (variation, value, seed) is one run of
-:func:`service.planning.run_plan` with the seed ``base_seed + seed_index`` (the same seeds
+:func:`service.planning.plan_report` with the seed ``base_seed + seed_index`` (the same seeds
 for every value: common random numbers), so the numbers do not depend on the number of
 worker processes nor on the order in which runs finish.
 """
@@ -21,9 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from antpath.aco.errors import ACOError
+from antpath.request import PlanRequest
 from antpath.service.errors import UserError
 from antpath.service.executor import Executor, LocalExecutor, Lost, map_tasks
-from antpath.service.planning import PARAM_NAMES, PlanRequest, plan_report
+from antpath.service.planning import PARAM_NAMES, plan_report
 
 __all__ = [
     "PAPER_REQUEST",

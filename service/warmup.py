@@ -17,7 +17,8 @@ import trimesh
 
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
-from antpath.service.planning import PlanRequest, run_plan
+from antpath.request import PlanRequest
+from antpath.service.planning import plan_report
 
 
 def _mesh_source(_: object, __: str) -> MeshSource:
@@ -54,7 +55,7 @@ def main(stream: TextIO | None = None) -> int:
                 print(f", {preset}/{mode}", end="", file=out, flush=True)
                 request = PlanRequest(points=targets, mode=mode, preset=preset, seed=0,
                                       params={"colonies": 3, "ants": 4})
-                run_plan(scene, grid, request)
+                plan_report(scene, grid, request)
         print(f" ... {time.perf_counter() - t1:.1f} s", file=out, flush=True)
     print(f"antpath: numba kernels compiled and cached in {time.perf_counter() - t0:.1f} s",
           file=out, flush=True)

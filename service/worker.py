@@ -33,8 +33,9 @@ from antpath.aco.errors import Cancelled
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
 from antpath.geometry.grid import Grid, build_grid, load_npz, save_npz
 from antpath.geometry.scene import MeshSource, Scene, parse_scene
+from antpath.request import PlanRequest
 from antpath.service.errors import DataLost, UserError
-from antpath.service.planning import PlanRequest, execute_plan, solver_params
+from antpath.service.planning import plan_report, solver_params
 from antpath.service.problems import from_exception, problem
 from antpath.service.store import CANCEL_SHUTDOWN, TMP_PREFIX, Store, fsync_dir, write_atomic
 
@@ -113,7 +114,7 @@ def scene_world(scene: Scene, grid: Grid) -> tuple[Scene, Grid, Any]:
     cached = _SCENES.get(scene.content_hash)
     if cached is not None:
         return cached
-    from antpath.geometry.world import World
+    from antpath.geometry.collision import World
 
     return _remember(scene.content_hash, (scene, grid, World(scene)))
 
@@ -149,7 +150,7 @@ def warm_up(data_dir: str | None = None, linger: float = 0.3) -> int:
         for preset in ("paper", "default"):
             req = PlanRequest(points=(1, 32), preset=preset, seed=0,
                               params={"colonies": 2, "ants": 2})
-            execute_plan(scene, grid, req, mcap=io.BytesIO())
+            plan_report(scene, grid, req, record=io.BytesIO())
     except Exception:  # warming is best effort
         log.exception("worker warm-up plan failed")
     # stay busy a little, so that the next warm-up task starts another worker
@@ -287,15 +288,15 @@ def run_plan_task(scene: Scene, grid: Grid, world: Any, request: PlanRequest, li
     """Run one plan, recorded to ``recording``; its outcome as a plain dict:
     ``status`` (done, failed, cancelled), ``result``, ``error``, ``progress``."""
     try:
-        params = solver_params(request)  # run_plan validates the request itself
+        params = solver_params(request)  # plan_report validates the request itself
         observer = ProgressObserver(link, expected_colonies(request, params.colonies))
     except Exception as exc:
         return {"status": "failed", "result": None, "error": from_exception(exc),
                 "progress": None}
     status, result, error = "failed", None, None
     try:
-        result = execute_plan(scene, grid, request, mcap=recording, observer=observer,
-                              world=world)
+        result = plan_report(scene, grid, request, record=recording, observer=observer,
+                             world=world).to_doc()
         status = "done"
     except Cancelled:
         status = "cancelled"
@@ -437,11 +438,10 @@ def remote_plan_job(payload: tuple[Scene, Grid], plan_id: str,
 def plain_plan_job(payload: tuple[Scene, Grid], request_doc: dict[str, Any]) -> dict[str, Any]:
     """One plan of a batch: ``{"ok": true, "result": ...}`` or ``{"ok": false, "problem"}``
     (no recording, no progress)."""
-    from antpath.service.planning import run_plan
-
     try:
         scene, grid, world = scene_world(*payload)
-        result = run_plan(scene, grid, PlanRequest.from_doc(request_doc), world=world)
+        result = plan_report(scene, grid, PlanRequest.from_doc(request_doc),
+                             world=world).to_doc()
         return {"ok": True, "result": result}
     except Exception as exc:  # reported to the caller as a problem
         doc = from_exception(exc)

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import fnmatch
 import io
+import os
 import re
 import runpy
+import subprocess
 import tomllib
 from pathlib import Path
 
@@ -58,4 +60,31 @@ def test_make_test_runs_the_typescript_check() -> None:
     assert (ROOT / "bench" / "js" / "package-lock.json").is_file()
     lock = (ROOT / "bench" / "js" / "package-lock.json").read_text()
     assert '"node_modules/@foxglove/schemas"' in lock and '"version": "2.1.0"' in lock
-    assert "npm" in (ROOT / ".ci" / "run").read_text()
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "make test" in ci and "apt-get" not in ci  # a thin call: make test sets up
+
+
+def test_make_test_installs_what_the_tests_need() -> None:
+    """``make test`` itself brings Chromium and Node.js (issue 23: a fresh machine without
+    them ended with 5 errors); `.ci/run` only calls it."""
+    make = (ROOT / "Makefile").read_text()
+    target = next(line for line in make.splitlines() if line.startswith("test:"))
+    assert "system-deps" in target.split(":", 1)[1].split()[0]  # first, before the venv
+    recipe = make[make.index("system-deps:"):make.index("\ntest:")]
+    assert "apt-get install" in recipe and "chromium" in make and "nodejs npm" in make
+
+
+def test_without_root_make_says_what_to_install(tmp_path: Path) -> None:
+    """Where apt-get may not run, one line names the packages and nothing starts."""
+    shims = tmp_path / "bin"
+    shims.mkdir()
+    for name, body in (("id", "echo 1000"), ("sudo", "exit 1")):
+        (shims / name).write_text(f"#!/bin/sh\n{body}\n")
+        (shims / name).chmod(0o755)
+    env = {**os.environ, "PATH": f"{shims}:{os.environ['PATH']}"}
+    done = subprocess.run(["make", "-s", "-C", str(ROOT), "system-deps",
+                           "SYSTEM_PKGS=chromium nodejs npm"], env=env, capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode != 0
+    assert done.stderr.strip().splitlines()[0] == (
+        "antpath: make test needs Debian packages: sudo apt-get install chromium nodejs npm")

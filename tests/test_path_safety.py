@@ -41,8 +41,9 @@ from antpath.aco.errors import AntsFailedError, NoPathError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
-from antpath.service.planning import PlanRequest, UnsafePathError, execute_plan, run_plan
-from tests.conftest import KHI
+from antpath.request import PlanRequest
+from antpath.service.planning import UnsafePathError, plan_report
+from tests.helpers import KHI, plan_doc
 
 N_SCENES = int(os.environ.get("ANTPATH_SAFETY_SCENES", "200"))
 CHUNK = 20
@@ -432,7 +433,7 @@ def _one_scene(seed: int) -> dict[str, Any]:
         return {"outcome": "no free pair"}
     request = random_request(rng, grid, comp)
     try:
-        result = run_plan(scene, grid, request)
+        result = plan_doc(scene, grid, request)
     except (AntsFailedError, NoPathError) as exc:
         # AntsFailedError: few ants found no path (paper preset); NoPathError only when an
         # auto-mode order needs a leg the component does not have -- neither returns a path
@@ -514,7 +515,7 @@ def _wall_request(seed: int = 3) -> PlanRequest:
 
 def test_honest_smoother_gives_a_certified_path() -> None:
     scene = parse_scene(WALL)
-    result = run_plan(scene, build_grid(scene), _wall_request())
+    result = plan_doc(scene, build_grid(scene), _wall_request())
     assert result["min_clearance"] > 0
     assert all(c > 0 for c in result["waypoint_clearance"])
     bad, _ = Oracle(WALL, {}).check(np.asarray(result["waypoints"]))
@@ -524,7 +525,7 @@ def test_honest_smoother_gives_a_certified_path() -> None:
 def test_run_plan_fails_loudly_when_the_smoother_lies(lying_smoother: None) -> None:
     scene = parse_scene(WALL)
     with pytest.raises(UnsafePathError, match=r"segment \d+ from \[.*\] to \[.*\] touches"):
-        run_plan(scene, build_grid(scene), _wall_request())
+        plan_doc(scene, build_grid(scene), _wall_request())
 
 
 def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path: Path,
@@ -596,7 +597,7 @@ def test_replay_verify_fails_loudly_when_the_smoother_lies(tmp_path: Path,
     grid = build_grid(scene)
     mcap = tmp_path / "run.mcap"
     with open(mcap, "wb") as f:
-        recorded = execute_plan(scene, grid, _wall_request(), mcap=f)
+        recorded = plan_report(scene, grid, _wall_request(), record=f).to_doc()
     assert read_run(mcap).result["waypoints"] == recorded["waypoints"]
     assert verify_run(mcap).identical
     monkeypatch.setattr(World, "segments_free",
@@ -656,7 +657,7 @@ def test_replay_verify_catches_a_tampered_recorded_path() -> None:
     scene = parse_scene(WALL)
     grid = build_grid(scene)
     request = _wall_request()
-    honest = run_plan(scene, grid, request)
+    honest = plan_doc(scene, grid, request)
     tampered = dict(honest, waypoints=[list(ENDS[0]), list(ENDS[1])])
     assert not World(scene).certify(np.asarray(tampered["waypoints"])).safe
     data = mcap_bytes(scene, grid, request, tampered)

@@ -9,7 +9,8 @@ from antpath.geometry.collision import World
 from antpath.geometry.errors import SceneError
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene, scene_to_doc
-from antpath.service.planning import PlanRequest, run_plan
+from antpath.request import PlanRequest
+from tests.helpers import plan_doc
 
 WALL = {"workspace": {"min": [0, 0, 0], "max": [10, 10, 1]}, "cells": [10, 10, 1],
         "tool": {"sphere": 0.2}, "connectivity": "26",
@@ -46,7 +47,7 @@ def test_planning_uses_the_tool_grown_by_the_margin(tool, grown):
 
 def test_a_plan_keeps_the_margin_and_reports_the_tools_own_clearance():
     scene = parse_scene(dict(WALL, safety_margin=0.3))
-    result = run_plan(scene, build_grid(scene),
+    result = plan_doc(scene, build_grid(scene),
                       PlanRequest(waypoints=ENDS, seed=3, params={"colonies": 3, "ants": 5}))
     assert result["safety_margin"] == 0.3
     assert result["min_clearance"] > 0.3

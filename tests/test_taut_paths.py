@@ -21,8 +21,9 @@ from antpath.aco.errors import AntsFailedError, NoPathError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
-from antpath.service.planning import PlanRequest, run_plan
+from antpath.request import PlanRequest
 from bench.exact_scenes import EXACT_SCENES, exact_length, exact_scene
+from tests.helpers import plan_doc
 from tests.test_path_safety import Oracle, free_component, loader, random_request, random_scene
 
 N_SCENES = int(os.environ.get("ANTPATH_TAUT_SCENES", "30"))
@@ -36,8 +37,8 @@ def test_known_shortest_paths_within_half_a_percent(name: str) -> None:
     world = World(scene)
     best = exact_length(name)
     req = PlanRequest(waypoints=(tuple(a), tuple(b)), seed=7)
-    taut = run_plan(scene, grid, req, world=world)
-    vertex = run_plan(scene, grid, PlanRequest(**{**req.__dict__, "smoothing": "shortcut"}),
+    taut = plan_doc(scene, grid, req, world=world)
+    vertex = plan_doc(scene, grid, PlanRequest(**{**req.__dict__, "smoothing": "shortcut"}),
                       world=world)
     assert taut["smoothing"] == "taut" and vertex["smoothing"] == "shortcut"
     assert best * (1 - 1e-6) <= taut["length"] <= best * 1.005, (taut["length"], best)
@@ -71,7 +72,7 @@ def test_random_scenes_taut_is_safe_and_never_longer_than_the_shortcut(seed: int
         for smoothing in ("taut", "shortcut"):
             req = PlanRequest(**{**base.__dict__, "preset": "default", "smooth": True,
                                  "smoothing": smoothing})
-            docs[smoothing] = run_plan(scene, grid, req, world=world)
+            docs[smoothing] = plan_doc(scene, grid, req, world=world)
     except (AntsFailedError, NoPathError):
         pytest.skip("no path for this random request")
     taut, vertex = docs["taut"], docs["shortcut"]

@@ -52,7 +52,7 @@ def plan_out(row: PlanRow) -> PlanOut:
                                 "tsp": None}
     return PlanOut(id=row.id, scene_id=row.scene_id, status=row.status,  # type: ignore[arg-type]
                    progress=Progress.model_validate(progress), error=row.error,  # type: ignore[arg-type]
-                   result=(PlanResultOut.model_validate(row.result)
+                   result=(PlanResultOut.validate_python(row.result)
                            if row.status == "done" and row.result else None),
                    request=row.request,
                    created_at=row.created, started_at=row.started, finished_at=row.finished)
@@ -143,7 +143,8 @@ def run_item(store: Store, row: PlanRow) -> RunItem:
 
 def replay_summary(data: bytes, verify: bool, max_ant_walks: int) -> dict[str, Any]:
     """Read a recording; when it is to be re-run, hold it to the service's limits first."""
-    from antpath.service.planning import PlanRequest, ant_walks, solver_params
+    from antpath.request import PlanRequest
+    from antpath.service.planning import ant_walks, solver_params
     from antpath.service.replay import read_run
 
     summary = read_run(data)

@@ -20,7 +20,7 @@ plans = APIRouter(prefix="/plans", tags=["plans"])
             summary="Queue a plan (validated first); ?wait=SECONDS to wait for it",
             responses={201: {"model": PlanOut, "description": "finished within ?wait"},
                        **openapi_responses(400, 413)})
-async def create_plan(jobs: JobsDep, response: Response, body: PlanIn,
+async def create_plan(jobs: JobsDep, response: Response, body: PlanIn,  # type: ignore[valid-type]
                       wait: Annotated[float, Query(ge=0, le=600, allow_inf_nan=False,
                                                    description="seconds to wait")] = 0.0,
                       ) -> PlanOut:

@@ -20,10 +20,11 @@ from typing import Any, TextIO
 
 from tqdm import tqdm
 
+from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
-from antpath.geometry.world import World
+from antpath.request import PlanRequest
 from antpath.service.commands.plan import write_waypoints_txt
-from antpath.service.planning import PlanRequest, execute_plan
+from antpath.service.planning import plan_report
 from antpath.service.progress import ProgressBar, want_progress
 from antpath.service.resources import data_dir
 from antpath.service.scenefile import load_scene_file
@@ -129,8 +130,8 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
             mcap_path = out / f"{item.key}.mcap"
             try:
                 with open(mcap_path, "wb") as f:
-                    result = execute_plan(scene, grid, request, mcap=f, observer=bar,
-                                          world=world)
+                    result = plan_report(scene, grid, request, record=f, observer=bar,
+                                         world=world).to_doc()
             finally:
                 bar.close()
             outer.update(1)

@@ -11,26 +11,17 @@ from collections.abc import Callable
 from pathlib import Path
 
 from antpath.aco.errors import ParameterError
-from antpath.aco.params import (
-    PARAMETER_BY_NAME,
-    PARAMETERS,
-    SMOOTHINGS,
-    TAUT_BUDGET_DEFAULT,
-    TAUT_BUDGET_MAX,
-    ParamSpec,
-)
+from antpath.aco.params import PARAMETER_BY_NAME, PARAMETERS, ParamSpec
+from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
-from antpath.geometry.world import World
+from antpath.request import PlanRequest, request_fields
 from antpath.service.errors import UserError
 from antpath.service.formats import clearance as fmt_clearance
 from antpath.service.formats import length as fmt_length
 from antpath.service.formats import order_text, waypoint_lines, waypoint_number
-from antpath.service.planning import PARAM_NAMES, PlanRequest, execute_plan, validate_request
+from antpath.service.planning import PARAM_NAMES, plan_report, validate_request
 from antpath.service.progress import ProgressBar, want_progress
 from antpath.service.scenefile import load_scene_file
-
-#: The API's limit on seeds (api_models.PlanIn), so the CLI refuses what the API refuses.
-SEED_MAX = 2**63 - 1
 
 
 def whole_number(lo: int, hi: int) -> Callable[[str], int]:
@@ -147,39 +138,36 @@ def add_param_flags(p: argparse.ArgumentParser) -> None:
                        help=f"{spec.doc} ({spec.range_text()})")
 
 
+#: How the CLI spells the values of some request fields (the rest: the field's help).
+_CLI_HELP = {
+    "waypoints": ', separated by \';\'; a leading minus works: --waypoints '
+                 '"-0.3,-0.3,0.1;0.5,0.2,0.3"',
+    "points": ", e.g. 1,50,5,25",
+}
+_METAVAR = {"waypoints": '"X,Y,Z;X,Y,Z;..."', "points": "N,N,..."}
+
+
 def add_request_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--waypoints", metavar='"X,Y,Z;X,Y,Z;..."',
-                   help="the waypoints in world coordinates, separated by ';' (numbered 1, "
-                        "2, ... in every table, picture and message); a leading minus works: "
-                        '--waypoints "-0.3,-0.3,0.1;0.5,0.2,0.3"')
-    p.add_argument("--points", metavar="N,N,...",
-                   help="the waypoints as movement point numbers instead (1-based, as in the "
-                        "paper), e.g. 1,50,5,25")
-    p.add_argument("--mode", choices=("manual", "auto"), default="manual",
-                   help="manual: visit the waypoints in the order given; auto: find the "
-                        "shortest order too (default manual)")
-    p.add_argument("--end", choices=("fixed", "free"), default="free",
-                   help="auto mode: keep the last waypoint last (fixed) or not (free, the "
-                        "default)")
-    p.add_argument("--closed", action="store_true",
-                   help="auto mode: return to the first waypoint at the end")
-    p.add_argument("--preset", choices=("paper", "default", "exact"), default="default",
-                   help="solver settings: paper (the paper's parameters, no smoothing), "
-                        "default (tuned ant colonies, smoothed path) or exact (the grid "
-                        "optimum by Dijkstra, no ants); default: default")
-    p.add_argument("--smooth", action=argparse.BooleanOptionalAction, default=None,
-                   help="smooth the grid path against the real shapes (default: on, off "
-                        "for --preset paper)")
-    p.add_argument("--smoothing", choices=SMOOTHINGS, default="taut",
-                   help="how to smooth: taut (vertex shortcut, any-angle corridor, "
-                        "continuous tautening; the default) or shortcut (the vertex shortcut "
-                        "alone, for comparison)")
-    p.add_argument("--taut-budget", type=whole_number(0, TAUT_BUDGET_MAX), default=None,
-                   metavar="N", help=f"segment tests per leg for the taut stage, "
-                                     f"0..{TAUT_BUDGET_MAX} (default {TAUT_BUDGET_DEFAULT})")
-    p.add_argument("--seed", type=whole_number(0, SEED_MAX), metavar="N",
-                   help="random seed, 0 or more; the same seed gives the same path bit for "
-                        "bit (default: a fresh one, reported)")
+    """The plan request's arguments, generated from :func:`antpath.request.request_fields`."""
+    for f in request_fields():
+        if f.cli is None:
+            continue
+        text = f.help + _CLI_HELP.get(f.name, "")
+        if f.kind == "choice":
+            p.add_argument(f.cli, choices=f.choices, default=f.default,
+                           help=f"{text} (default {f.default})")
+        elif f.kind == "bool":
+            p.add_argument(f.cli, action="store_true", help=text)
+        elif f.kind == "optional-bool":
+            p.add_argument(f.cli, action=argparse.BooleanOptionalAction, default=None,
+                           help=text)
+        elif f.kind == "int":
+            assert f.low is not None and f.high is not None
+            top = f"{f.high:,}" if f.high < 10**6 else "..."
+            p.add_argument(f.cli, type=whole_number(f.low, f.high), default=None, metavar="N",
+                           help=f"{text}; {f.low}..{top}")
+        else:  # waypoints, points: parsed by parse_waypoints / parse_points
+            p.add_argument(f.cli, metavar=_METAVAR[f.name], help=text)
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override one solver parameter, repeatable ({', '.join(PARAM_NAMES)};"
                         " see docs/algorithm.md)")
@@ -187,15 +175,15 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def request_from_args(args: argparse.Namespace) -> PlanRequest:
+    """The seeded request of the parsed arguments (every request field by its name)."""
     if (args.waypoints is None) == (args.points is None):
         raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    values = {f.name: getattr(args, f.name) for f in request_fields()
+              if f.cli is not None and f.kind not in ("waypoints", "points")}
     return PlanRequest(
         waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
         points=parse_points(args.points) if args.points is not None else None,
-        mode=args.mode, end=args.end, closed=args.closed, preset=args.preset,
-        smooth=args.smooth, seed=args.seed, params=parse_params(args.param, args),
-        smoothing=args.smoothing, taut_budget=args.taut_budget,
-    ).with_seed()
+        params=parse_params(args.param, args), **values).with_seed()
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -245,14 +233,15 @@ def run(args: argparse.Namespace) -> int:
                             max_memory=args.max_memory)
     world = World(scene)  # one collision world for the grid, the smoothing and the check
     grid = build_grid(scene, world=world)
-    validate_request(grid, request)
+    checked = validate_request(grid, request)
     out = Path(args.out) if args.out else None
     record_dir = Path(args.record) if args.record else out
     bar = ProgressBar(enabled=want_progress(args.quiet))
     assert request.seed is not None
     if record_dir is None:
         try:
-            result = execute_plan(scene, grid, request, observer=bar, world=world)
+            result = plan_report(scene, grid, request, observer=bar, world=world,
+                                 checked=checked).to_doc()
         finally:
             bar.close()
     else:
@@ -261,7 +250,8 @@ def run(args: argparse.Namespace) -> int:
         tmp = mcap_path.with_suffix(".mcap.part")
         try:
             with open(tmp, "wb") as f:
-                result = execute_plan(scene, grid, request, mcap=f, observer=bar, world=world)
+                result = plan_report(scene, grid, request, record=f, observer=bar, world=world,
+                                     checked=checked).to_doc()
             tmp.replace(mcap_path)
         except BaseException:
             bar.close()

@@ -12,6 +12,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from antpath.geometry.grid import build_grid
+from antpath.request import PlanRequest
 from antpath.service.commands.demo import EXAMPLES
 from antpath.service.commands.plan import (
     add_request_arguments,
@@ -23,7 +24,7 @@ from antpath.service.commands.plan import (
 )
 from antpath.service.errors import UserError
 from antpath.service.executor import open_executor
-from antpath.service.planning import PlanRequest, validate_request
+from antpath.service.planning import validate_request
 from antpath.service.progress import want_progress
 from antpath.service.scenefile import load_scene_file
 from antpath.service.sweep import (

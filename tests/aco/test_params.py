@@ -4,7 +4,7 @@ import pytest
 
 from antpath.aco.errors import ParameterError
 from antpath.aco.params import PRESETS, Params, preset_params
-from tests.conftest import PAPER
+from tests.helpers import PAPER
 
 
 def test_paper_defaults():

@@ -7,7 +7,7 @@ import pytest
 from antpath.aco.exact import best_order, held_karp, order_length, two_opt
 from antpath.aco.params import PRESETS
 from antpath.aco.tsp import solve_order, tsp_local_update
-from tests.conftest import PAPER
+from tests.helpers import PAPER
 
 CONF = json.loads((PAPER / "conformance.json").read_text())
 D3 = np.array(CONF["tsp_example"]["dtsp"], float)

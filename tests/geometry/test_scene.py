@@ -16,7 +16,7 @@ from antpath.geometry.scene import (
     parse_scene,
     scene_to_doc,
 )
-from tests.conftest import KHI
+from tests.helpers import KHI
 
 TET = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
                       [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

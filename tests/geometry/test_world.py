@@ -7,7 +7,7 @@ import trimesh
 from antpath.geometry.collision import World
 from antpath.geometry.lattice import point_coordinates
 from antpath.geometry.scene import MeshSource, parse_scene
-from tests.conftest import KHI
+from tests.helpers import KHI
 
 
 def khi_loader(ob, where):

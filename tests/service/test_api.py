@@ -17,7 +17,7 @@ from fastapi.testclient import TestClient
 
 from antpath.geometry.grid import load_npz, read_pre_txt
 from antpath.service.app import create_app
-from tests.conftest import KHI
+from tests.helpers import KHI
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 PAPER75 = json.loads((EXAMPLES / "paper75.json").read_text())

@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 
 from antpath.service.app import create_app
 from antpath.service.store import TMP_PREFIX
-from tests.conftest import KHI
+from tests.helpers import KHI
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 

@@ -22,7 +22,7 @@ from antpath.service.executor import RETRIES
 from antpath.service.replay import read_run
 from antpath.service.store import TMP_PREFIX
 from bench.bench_load import Server, format_report, run_load, tree_pids
-from tests.conftest import KHI
+from tests.helpers import KHI
 from tests.service import corpus
 
 CUBE = {"workspace": {"min": [0, 0, 0], "max": [10, 10, 10]}, "cells": [10, 10, 10],
@@ -36,10 +36,11 @@ def in_process(seed: int, params: dict[str, int]) -> dict[str, Any]:
     """The result a plan on CUBE, points 1 -> 1000, would have (without its timings)."""
     from antpath.geometry.grid import build_grid
     from antpath.geometry.scene import parse_scene
-    from antpath.service.planning import PlanRequest, run_plan
+    from antpath.request import PlanRequest
+    from tests.helpers import plan_doc
 
     scene = parse_scene(CUBE)
-    doc = run_plan(scene, build_grid(scene), PlanRequest(points=(1, 1000), seed=seed,
+    doc = plan_doc(scene, build_grid(scene), PlanRequest(points=(1, 1000), seed=seed,
                                                          params=params))
     return without_seconds(doc)
 

@@ -292,14 +292,15 @@ def recording() -> bytes:
     import io
 
     from antpath.geometry.grid import build_grid
-    from antpath.service.planning import PlanRequest, execute_plan
+    from antpath.request import PlanRequest
+    from antpath.service.planning import plan_report
 
     scene = parse_scene({**corpus.W, "obstacles": [{"box": {"min": [1.2, 1.2, 1.2],
                                                             "max": [2.8, 2.8, 2.8]}}]})
     buf = io.BytesIO()
-    execute_plan(scene, build_grid(scene), PlanRequest(points=(1, 64), seed=1,
+    plan_report(scene, build_grid(scene), PlanRequest(points=(1, 64), seed=1,
                                                        params={"colonies": 2, "ants": 3}),
-                 mcap=buf)
+                record=buf)
     return buf.getvalue()
 
 

@@ -15,12 +15,13 @@ import pytest
 import trimesh
 
 from antpath.geometry.grid import build_grid
+from antpath.request import PlanRequest
 from antpath.service import recording
-from antpath.service.planning import PlanRequest, run_plan
 from antpath.service.recording import PlanRecorder
 from antpath.service.replay import read_run
 from antpath.service.scenefile import load_scene_file
 from bench import mcap_js_check
+from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 PARAMS = {"colonies": 4, "ants": 5}
@@ -48,7 +49,7 @@ def mesh_scene(tmp_path_factory):
 def _record(path: Path, scene, grid, request) -> Path:
     with open(path, "wb") as f, PlanRecorder(f, scene=scene, request=request,
                                              grid=grid) as rec:
-        rec.result(run_plan(scene, grid, request, observer=rec))
+        rec.result(plan_doc(scene, grid, request, observer=rec))
     return path
 
 

@@ -6,8 +6,9 @@ import trimesh
 
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
+from antpath.request import PlanRequest
 from antpath.service import plots
-from antpath.service.planning import PlanRequest, run_plan
+from tests.helpers import plan_doc
 
 PNG = b"\x89PNG\r\n\x1a\n"
 TET = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
@@ -44,7 +45,7 @@ def _plan(scene, grid, mode, preset="paper"):
     pts = (int(free[0]) + 1, int(free[-1]) + 1, int(free[len(free) // 2]) + 1)
     req = PlanRequest(points=pts, mode=mode, preset=preset, seed=5,
                       params={"colonies": 6, "ants": 8})
-    return run_plan(scene, grid, req)
+    return plan_doc(scene, grid, req)
 
 
 @pytest.mark.parametrize("mode", ["manual", "auto"])

@@ -12,12 +12,13 @@ import pytest
 from matplotlib.collections import PathCollection
 from matplotlib.text import Text
 
+from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
-from antpath.geometry.world import World
+from antpath.request import PlanRequest
 from antpath.service import plots
-from antpath.service.planning import PlanRequest, run_plan
 from antpath.service.scenefile import load_scene_file
+from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 
@@ -54,7 +55,7 @@ def rs010n():
     req = PlanRequest(waypoints=((0.425, -0.325, 0.325), (0.925, -0.325, 0.275),
                                  (0.875, 0.475, 0.375)), mode="auto", seed=11,
                       params={"colonies": 6, "ants": 8})
-    return scene, grid, run_plan(scene, grid, req)
+    return scene, grid, plan_doc(scene, grid, req)
 
 
 def test_space_has_top_and_side_views_and_the_tightest_point(tmp_path, rs010n, figures):
@@ -118,7 +119,7 @@ def test_labels_of_close_targets_do_not_overlap(tmp_path, rs010n, figures):
     scene, grid, _ = rs010n
     close = ((0.425, -0.325, 0.325), (0.475, -0.325, 0.325), (0.425, -0.275, 0.325),
              (0.475, -0.275, 0.375))
-    result = run_plan(scene, grid, PlanRequest(waypoints=close, seed=2,
+    result = plan_doc(scene, grid, PlanRequest(waypoints=close, seed=2,
                                                params={"colonies": 3, "ants": 5}))
     plots.plot_space(scene, grid, result, tmp_path / "c.png")
     [fig] = figures
@@ -136,7 +137,7 @@ def test_labels_of_close_targets_do_not_overlap(tmp_path, rs010n, figures):
 def test_75_point_picture_names_every_marker(tmp_path, figures):
     scene = load_scene_file(EXAMPLES / "paper75.json")
     grid = build_grid(scene)
-    result = run_plan(scene, grid, PlanRequest(points=(1, 50, 5, 25), preset="paper",
+    result = plan_doc(scene, grid, PlanRequest(points=(1, 50, 5, 25), preset="paper",
                                                seed=3, params={"colonies": 4, "ants": 5}))
     plots.plot_space(scene, grid, result, tmp_path / "p.png")
     legend = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]

@@ -23,7 +23,7 @@ from antpath.service.programs.common import (
     safe_blends,
     target_mask,
 )
-from tests.conftest import DATA
+from tests.helpers import DATA
 from tests.service.program_readers import read
 
 GOLDEN = DATA / "programs"
@@ -139,7 +139,7 @@ def test_fanuc_blends_only_beyond_the_stopping_distance() -> None:
 
 
 def _scene_world() -> Any:
-    from antpath.geometry.world import World
+    from antpath.geometry.collision import World
     from antpath.service.scenefile import load_scene_file
 
     scene = load_scene_file(Path(__file__).resolve().parents[2] / "service" / "examples"

@@ -10,7 +10,7 @@ import pytest
 
 from antpath.service.cli import main
 from antpath.service.programs import FORMATS
-from tests.conftest import DATA
+from tests.helpers import DATA
 from tests.service.program_readers import read
 
 PLAN = DATA / "programs" / "rs010n-manual.json"

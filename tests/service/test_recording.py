@@ -20,9 +20,9 @@ from mcap.stream_reader import StreamReader
 from antpath.aco.result import ColonyEvent, TspEvent
 from antpath.geometry.grid import grid_from_obs
 from antpath.geometry.scene import MeshSource, parse_scene, scene_to_doc
+from antpath.request import PlanRequest
 from antpath.service.cli import main
 from antpath.service.errors import UserError
-from antpath.service.planning import PlanRequest
 from antpath.service.recording import STEP_NS, TOPICS, PlanRecorder
 from antpath.service.replay import read_mcap, read_run, write_plots
 

@@ -1,4 +1,4 @@
-"""Recording real plans: result equality with run_plan, --verify, the plan CLI's file."""
+"""Recording real plans: result equality with plan_report, --verify, the plan CLI's file."""
 
 from __future__ import annotations
 
@@ -13,11 +13,12 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 
 from antpath.geometry.grid import build_grid
+from antpath.request import PlanRequest
 from antpath.service.cli import main
-from antpath.service.planning import PlanRequest, run_plan
 from antpath.service.recording import PlanRecorder
 from antpath.service.replay import read_run, verify_run
 from antpath.service.scenefile import load_scene_file
+from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 SCHEMAS = Path(__file__).parent / "foxglove_schemas"
@@ -51,7 +52,7 @@ def mesh_scene(tmp_path_factory):
 def _record(scene, grid, request) -> tuple[bytes, dict]:
     buf = io.BytesIO()
     with PlanRecorder(buf, scene=scene, request=request, grid=grid) as rec:
-        doc = run_plan(scene, grid, request, observer=rec)
+        doc = plan_doc(scene, grid, request, observer=rec)
         rec.result(doc)
     return buf.getvalue(), doc
 
@@ -74,7 +75,7 @@ def auto(paper):
     return data, doc, req
 
 
-def test_result_channel_equals_run_plan(manual):
+def test_result_channel_equals_plan_report(manual):
     data, doc, req = manual
     run = read_run(data)
     assert run.result == json.loads(json.dumps(doc))

@@ -18,12 +18,13 @@ from fastapi.testclient import TestClient
 
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
+from antpath.request import PlanRequest
 from antpath.service.app import create_app
 from antpath.service.batch import RESULTS, run_batch
 from antpath.service.cli import main
 from antpath.service.executor import DaskExecutor, start_local_cluster
-from antpath.service.planning import PlanRequest, run_plan
 from antpath.service.replay import verify_run
+from tests.helpers import plan_doc
 
 TINY = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4, 2],
         "connectivity": "paper", "obstacles": [{"points": [6, 7]}]}
@@ -224,7 +225,7 @@ def test_api_on_the_cluster(cluster: Any, tmp_path: Path) -> None:
         plan = c.post("/plans?wait=120", json=body).json()
         assert plan["status"] == "done", plan
         req = PlanRequest(points=(1, 1000), seed=4, params={"colonies": 5, "ants": 5})
-        assert _without_seconds(plan["result"]) == _without_seconds(run_plan(scene, grid, req))
+        assert _without_seconds(plan["result"]) == _without_seconds(plan_doc(scene, grid, req))
         rec = c.get(f"/runs/{plan['id']}.mcap")
         assert rec.status_code == 200 and verify_run(rec.content).identical
         # progress, then a cancel of a running plan and of a queued one
@@ -270,7 +271,7 @@ def test_api_plan_survives_a_killed_worker(cluster: Any, tmp_path: Path) -> None
         doc = _wait(c, pid, ("done", "failed", "cancelled"), timeout=120)
         assert doc["status"] == "done", doc
         req = PlanRequest(points=(1, 1000), seed=8, params=params)
-        assert _without_seconds(doc["result"]) == _without_seconds(run_plan(scene, grid, req))
+        assert _without_seconds(doc["result"]) == _without_seconds(plan_doc(scene, grid, req))
         row = jobs.store._query("SELECT attempts FROM plans WHERE id=?", (pid,))
         assert row[0][0] == 1  # one attempt lost with its worker, then done elsewhere
     end = time.monotonic() + 60

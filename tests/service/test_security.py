@@ -374,7 +374,7 @@ def _recording(scene_doc: dict[str, Any], params: dict[str, Any]) -> bytes:
     """A well-formed recording whose request and scene were never checked by the API."""
     from antpath.geometry.grid import build_grid
     from antpath.geometry.scene import parse_scene
-    from antpath.service.planning import PlanRequest
+    from antpath.request import PlanRequest
     from antpath.service.recording import mcap_bytes
 
     small = parse_scene({**corpus.W, "cells": [2, 2, 2]})

@@ -22,7 +22,7 @@ from PIL import Image
 from playwright.sync_api import BrowserContext, Page, sync_playwright
 
 from antpath.geometry.grid import load_npz
-from tests.conftest import KHI
+from tests.helpers import KHI
 
 CHROMIUM = "/usr/bin/chromium"
 # off the network (no component updates, sync, QUIC probes), WebGL through SwiftShader

@@ -1,0 +1,169 @@
+"""What a plan asks for, checked once: :class:`Problem`, :class:`Settings`, :class:`ValidatedPlan`.
+
+OMPL's split: the *problem* (the targets and how they are visited), the *solver settings*
+(preset, parameters, smoothing) and the *run* (the random generator, the observer, the
+segment test), which :func:`aco.planner.solve` takes as arguments. :func:`validate` checks
+a problem and its settings against a grid once and returns a :class:`ValidatedPlan`, which
+:func:`aco.planner.solve` trusts (it re-checks nothing).
+
+The choices are spelled here once: :data:`MODES`, :data:`ENDS` (and in :mod:`aco.params`
+the presets and smoothings); the request of :mod:`antpath.request`, the API model and the
+CLI read their Literals from these.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal, get_args
+
+import numpy as np
+from numpy.typing import NDArray
+
+from antpath.aco.errors import ParameterError
+from antpath.aco.params import SMOOTH_DEFAULT, Params, check_smoothing, preset_params
+
+if TYPE_CHECKING:
+    from antpath.geometry.grid import Grid
+
+__all__ = ["ENDS", "MODES", "PRESET_NAMES", "SMOOTHING_NAMES", "End", "Mode", "Preset",
+           "Problem", "Settings", "Smoothing", "ValidatedPlan", "validate"]
+
+Mode = Literal["manual", "auto"]
+End = Literal["free", "fixed"]
+Preset = Literal["paper", "default", "exact"]
+Smoothing = Literal["taut", "shortcut"]
+#: ``"manual"``: the legs in the order given; ``"auto"``: the shortest order too.
+MODES: tuple[str, ...] = get_args(Mode)
+#: Auto mode: the order ends anywhere (``"free"``, the paper) or at the last target.
+ENDS: tuple[str, ...] = get_args(End)
+PRESET_NAMES: tuple[str, ...] = get_args(Preset)
+SMOOTHING_NAMES: tuple[str, ...] = get_args(Smoothing)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The targets and how to visit them.
+
+    Attributes
+    ----------
+    targets : (K, 3) float64 or (K,) int64
+        World coordinates, or 0-based movement point indices.
+    mode : {"manual", "auto"}
+    end : {"free", "fixed"}
+    closed : bool
+        Return to the first target at the end.
+    """
+
+    targets: NDArray[Any]
+    mode: str = "manual"
+    end: str = "free"
+    closed: bool = False
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How to solve: the preset, its parameters and the smoothing.
+
+    Attributes
+    ----------
+    preset : {"default", "paper", "exact"}
+    params : Params, Mapping or None
+        A complete :class:`Params`, overrides of the preset's (public names), or ``None``.
+    smooth : bool or None
+        Smooth against the real shapes (``None``: the preset's default).
+    smoothing : {"taut", "shortcut"}
+    taut_budget : int or None
+        Segment tests per leg for the taut stage (``None``: the default).
+    """
+
+    preset: str = "default"
+    params: Any = None
+    smooth: bool | None = None
+    smoothing: str = "taut"
+    taut_budget: int | None = None
+
+
+@dataclass(frozen=True)
+class ValidatedPlan:
+    """A problem and its settings, checked against one grid (what the solver trusts).
+
+    Attributes
+    ----------
+    targets : (K,) int64
+        0-based movement points of the targets, each free, ``K >= 2``.
+    mode, end : str
+    closed : bool
+    preset : str
+    params : Params
+        The preset's parameters with the overrides, validated.
+    smooth : bool
+        Whether the legs are smoothed (needs a segment test at solve time).
+    smoothing : str
+        ``"taut"`` or ``"shortcut"``.
+    taut_budget : int
+        Segment tests per leg for the taut stage.
+    """
+
+    targets: NDArray[np.int64]
+    mode: str
+    end: str
+    closed: bool
+    preset: str
+    params: Params
+    smooth: bool
+    smoothing: str
+    taut_budget: int
+
+    @property
+    def k(self) -> int:
+        """Number of targets."""
+        return int(self.targets.size)
+
+
+def _choice(value: object, choices: tuple[str, ...], field: str) -> str:
+    if value not in choices:
+        raise ParameterError(f"must be one of {list(choices)}, got {value!r}", field=field)
+    return str(value)
+
+
+def validate(grid: Grid, problem: Problem, settings: Settings | None = None) -> ValidatedPlan:
+    """Check a problem and its settings against a grid, once.
+
+    Parameters
+    ----------
+    grid : Grid
+        Uses ``points``, ``obs`` and ``locate``.
+    problem : Problem
+    settings : Settings, optional
+        Default: :class:`Settings` ``()``.
+
+    Returns
+    -------
+    ValidatedPlan
+
+    Raises
+    ------
+    ParameterError
+        A bad choice, parameter or option (``.field`` names it).
+    WaypointError
+        A target outside the workspace or in an obstacle.
+    """
+    from antpath.aco.planner import resolve_waypoints
+
+    settings = Settings() if settings is None else settings
+    mode = _choice(problem.mode, MODES, "mode")
+    end = _choice(problem.end, ENDS, "end")
+    if not isinstance(problem.closed, bool):
+        raise ParameterError(f"must be a bool, got {problem.closed!r}", field="closed")
+    if problem.closed and end == "fixed":
+        raise ParameterError("a closed tour ends at its start; use end='free'", field="end")
+    preset = _choice(settings.preset, PRESET_NAMES, "preset")
+    params = preset_params(preset, settings.params)
+    smoothing, budget = check_smoothing(settings.smoothing, settings.taut_budget)
+    if settings.smooth is not None and not isinstance(settings.smooth, bool):
+        raise ParameterError(f"must be a bool or None, got {settings.smooth!r}", field="smooth")
+    smooth = SMOOTH_DEFAULT[preset] if settings.smooth is None else settings.smooth
+    targets = resolve_waypoints(grid, problem.targets)
+    return ValidatedPlan(targets=targets, mode=mode, end=end, closed=problem.closed,
+                         preset=preset, params=params, smooth=smooth, smoothing=smoothing,
+                         taut_budget=budget)

@@ -1,0 +1,201 @@
+"""The typed result of one plan: :class:`PlanReport`, and its one serialisation :class:`PlanDoc`.
+
+``PlanReport`` is the only in-process result: the CLI, the API's workers, replay, the sweep
+and the facade all get one. ``to_doc()`` is its one serialisation, typed as the
+:class:`PlanDoc` ``TypedDict``: the CLI prints it (``--json``), the API stores and returns it
+as a plan's ``result``, the recorder writes it. The OpenAPI schema of that object
+(``PlanResultOut``) is generated from :class:`PlanDoc` itself
+(:mod:`antpath.service.api_models`), so the spec and the documents cannot drift apart. The
+field names and numbering are a contract (docs/api.md): waypoint indices are 0-based,
+movement point numbers 1-based (the paper's).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import (
+    Any,
+    NotRequired,  # pydantic reads their schema (3.11)
+)
+
+import numpy as np
+from numpy.typing import NDArray
+from typing_extensions import TypedDict
+
+from antpath.aco.result import PlanResult
+from antpath.geometry.collision import Certificate
+from antpath.request import PlanRequest
+
+__all__ = ["LegDoc", "PlanDoc", "PlanReport"]
+
+LegDoc = TypedDict("LegDoc", {
+    "from": int, "to": int, "length": float, "grid_length": float, "optimum": float,
+    "gap": float, "taut_gain": float, "points": list[int], "history": list[float | None]})
+LegDoc.__doc__ = """One leg of a plan (``antpath plan --json`` legs).
+
+from, to
+    0-based input indices of the leg's start and end.
+length
+    Length of the returned (smoothed) leg.
+grid_length
+    Length of the ants' grid path.
+optimum
+    The exact grid optimum of the leg (Dijkstra).
+gap
+    ``grid_length / optimum - 1``.
+taut_gain
+    What the taut stage took off the vertex-shortcut length of the leg.
+points
+    The grid path, 1-based movement point numbers.
+history
+    Best length per colony (the paper's Ddiag; null where no ant arrived).
+"""
+
+
+class PlanDoc(TypedDict):
+    """A finished plan: the object ``antpath plan --json`` prints and the API returns."""
+
+    waypoints: list[list[float]]
+    """Vertices of the returned path [[x, y, z], ...]."""
+    points: list[int]
+    """Their 1-based movement point numbers (the point whose cell holds each vertex)."""
+    order: list[int]
+    """0-based input waypoints in visiting order (a closed tour repeats the first)."""
+    length: float
+    """Length of the returned path."""
+    grid_length: float
+    """Length of the grid paths the ants found."""
+    legs: list[LegDoc]
+    """The legs in visiting order."""
+    mode: str
+    """manual or auto."""
+    end: str
+    """free or fixed."""
+    closed: bool
+    """Whether the path returns to its start."""
+    preset: str
+    """paper, default or exact."""
+    smooth: bool
+    """Whether the legs were smoothed against the real shapes."""
+    smoothing: str
+    """none, shortcut or taut: the smoothing the legs got."""
+    seed: int
+    """The seed the plan ran with."""
+    params: dict[str, Any]
+    """The solver parameters the request overrode (public names)."""
+    tsp_history: NotRequired[list[float | None]]
+    """Auto mode: best order length per colony of the order search."""
+    optimal_order_length: NotRequired[float]
+    """Auto mode: the best order's length on the leg matrix."""
+    optimal_order_exact: NotRequired[bool]
+    """Whether that order is proven optimal (Held-Karp)."""
+    notes: NotRequired[list[str]]
+    """What the solver wants a user to know (e.g. the stop that ended the order search)."""
+    stage_seconds: NotRequired[dict[str, float]]
+    """Auto mode: wall seconds of each stage (matrix, order, legs, smooth)."""
+    min_clearance: float | None
+    """Certified smallest distance between the swept tool and any obstacle."""
+    safety_margin: float
+    """The scene's safety margin: min_clearance exceeds it (the tool's own clearance)."""
+    waypoint_clearance: list[float | None]
+    """Certified clearance of the tool at each vertex."""
+    scene_hash: str
+    """The scene's content hash (meshes' sha256 and placement)."""
+    seconds: float
+    """Wall time of plan, smoothing and certification."""
+    recording: NotRequired[str]
+    """CLI only: the recording written (``--out``/``--record``)."""
+
+
+def _finite(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+@dataclass(frozen=True)
+class PlanReport:
+    """One certified plan.
+
+    Attributes
+    ----------
+    result : aco.PlanResult
+        The solver's answer (path, legs, order, histories).
+    certificate : geometry Certificate
+        python-fcl's check of ``result.waypoints`` against the original shapes with the tool.
+    request : PlanRequest
+        What was asked, with its seed.
+    seed : int
+        The seed the plan ran with (``request.seed``).
+    scene_hash : str
+        The scene's content hash (meshes' sha256 and placement).
+    seconds : float
+        Wall time of plan, smoothing and certification.
+    """
+
+    result: PlanResult
+    certificate: Certificate
+    request: PlanRequest
+    seed: int
+    scene_hash: str
+    seconds: float
+
+    @property
+    def waypoints(self) -> NDArray[np.float64]:
+        """(P, 3) float64: the vertices of the returned path."""
+        return self.result.waypoints
+
+    @property
+    def length(self) -> float:
+        """Length of the returned path."""
+        return float(self.result.length)
+
+    @property
+    def order(self) -> tuple[int, ...]:
+        """0-based input waypoints in visiting order."""
+        return tuple(int(i) for i in self.result.order)
+
+    @property
+    def min_clearance(self) -> float:
+        """Smallest distance between the swept tool and any obstacle (certified)."""
+        return float(self.certificate.min_clearance)
+
+    def to_doc(self) -> PlanDoc:
+        """The JSON-ready document (``antpath plan --json``, the API's ``result``)."""
+        result = self.result
+        legs: list[LegDoc] = [{
+            "from": int(leg.from_index), "to": int(leg.to_index),
+            "length": float(leg.length), "grid_length": float(leg.grid_length),
+            "optimum": float(leg.optimum), "gap": float(leg.gap),
+            "taut_gain": float(leg.taut_gain),
+            "points": [int(p) + 1 for p in leg.points],
+            "history": [_finite(h) for h in leg.history],
+        } for leg in result.legs]
+        doc: PlanDoc = {
+            "waypoints": np.asarray(result.waypoints, np.float64).tolist(),
+            "points": [int(p) + 1 for p in result.points],
+            "order": [int(i) for i in result.order],
+            "length": float(result.length),
+            "grid_length": float(result.grid_length),
+            "legs": legs,
+            "mode": result.mode, "end": result.end, "closed": bool(result.closed),
+            "preset": result.preset, "smooth": bool(result.smoothed),
+            "smoothing": result.smoothing,
+            "seed": int(self.seed),
+            "params": self.request.to_doc()["params"],
+            "min_clearance": _finite(self.certificate.min_clearance),
+            "safety_margin": float(self.certificate.safety_margin),
+            "waypoint_clearance": [_finite(c) for c in self.certificate.waypoint_clearance],
+            "scene_hash": self.scene_hash,
+            "seconds": float(self.seconds),
+        }
+        if result.tsp_history is not None:
+            doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
+        if result.optimal_order_length is not None:
+            doc["optimal_order_length"] = float(result.optimal_order_length)
+            doc["optimal_order_exact"] = bool(result.optimal_order_exact)
+        if result.notes:
+            doc["notes"] = list(result.notes)
+        if result.stage_seconds:
+            doc["stage_seconds"] = {k: float(v) for k, v in result.stage_seconds.items()}
+        return doc
