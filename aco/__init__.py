@@ -6,27 +6,33 @@ The public API: :func:`plan`, :data:`PRESETS`, :class:`Params`, :class:`PlanResu
 roulette wheel :func:`roulette_wheel` of the paper's section 2.2.5.
 """
 
-from antpath.aco.errors import (
-    ACOError,
-    AntsFailedError,
-    Cancelled,
-    NoPathError,
-    ParameterError,
-    WaypointError,
-)
-from antpath.aco.params import PRESETS, Params
-from antpath.aco.planner import plan
-from antpath.aco.result import (
-    ColonyEvent,
-    LegResult,
-    Observer,
-    PlanEvent,
-    PlanObserver,
-    PlanResult,
-    StageEvent,
-    TspEvent,
-)
-from antpath.aco.roulette import roulette_wheel
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from antpath.aco.errors import (
+        ACOError,
+        AntsFailedError,
+        Cancelled,
+        NoPathError,
+        ParameterError,
+        WaypointError,
+    )
+    from antpath.aco.params import PRESETS, Params
+    from antpath.aco.planner import plan
+    from antpath.aco.result import (
+        ColonyEvent,
+        LegResult,
+        Observer,
+        PlanEvent,
+        PlanObserver,
+        PlanResult,
+        StageEvent,
+        TspEvent,
+    )
+    from antpath.aco.roulette import roulette_wheel
 
 __all__ = [
     "PRESETS",
@@ -48,3 +54,28 @@ __all__ = [
     "plan",
     "roulette_wheel",
 ]
+
+# Imported on first use: the errors and the parameter table (what the CLI's argument parser
+# and its error handling need) come without the numba kernels behind the planner.
+_LAZY = {
+    **dict.fromkeys(("ACOError", "AntsFailedError", "Cancelled", "NoPathError",
+                     "ParameterError", "WaypointError"), "antpath.aco.errors"),
+    "PRESETS": "antpath.aco.params", "Params": "antpath.aco.params",
+    "plan": "antpath.aco.planner",
+    **dict.fromkeys(("ColonyEvent", "LegResult", "Observer", "PlanEvent", "PlanObserver",
+                     "PlanResult", "StageEvent", "TspEvent"), "antpath.aco.result"),
+    "roulette_wheel": "antpath.aco.roulette",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'antpath.aco' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -62,7 +62,7 @@ def _check_reachable(D: NDArray[np.float64], idx: NDArray[np.int64]) -> None:
     bad = np.argwhere(~np.isfinite(D))
     if bad.size:
         a, b = (int(v) for v in bad[0])
-        raise NoPathError(f"no collision-free path from waypoint {a} to waypoint {b} "
+        raise NoPathError(f"no collision-free path from waypoint {a + 1} to waypoint {b + 1} "
                           f"(points {idx[a] + 1} -> {idx[b] + 1})", leg=(a, b))
 
 
@@ -101,7 +101,7 @@ def auto_order(graph: MoveGraph, legs: Legs, idx: NDArray[np.int64], p: Params,
         else:
             path = paths.path(int(idx[a]), int(idx[b]))
             if path is None:  # pragma: no cover - the matrix said it exists
-                raise NoPathError(f"no path from waypoint {a} to waypoint {b}", leg=(a, b))
+                raise NoPathError(f"no path from waypoint {a + 1} to waypoint {b + 1}", leg=(a, b))
             legs.put(a, b, path)
         if observer is not None:
             observer(StageEvent("legs", i + 1, len(pairs), time.perf_counter() - t0))

@@ -88,15 +88,26 @@ def resolve_waypoints(grid: Grid, waypoints: NDArray[Any]) -> NDArray[np.int64]:
         d = np.linalg.norm(points[free_idx] - xyz[i], axis=1)
         return int(free_idx[np.argmin(d)]) + 1
 
+    def at(k: int) -> str:  # a point for people: its number and where it is
+        return f"{k} at ({', '.join(f'{float(c):.6g}' for c in points[k - 1])})"
+
+    def hint(nf: int | None) -> str:
+        if nf is None:
+            return ("no point of the grid is free (every cell is blocked): check the "
+                    "meshes' scale and units (a mesh in millimetres read as metres fills "
+                    "the workspace)")
+        return f"the nearest free point is {at(nf)}"
+
     for i in range(idx.size):
         if bad[i]:
             nf = nearest(i)
-            raise WaypointError(f"waypoint {i + 1} is outside the workspace; nearest free "
-                                f"point is {nf}", index=i, nearest_free=nf)
+            raise WaypointError(f"waypoint {i + 1} is outside the workspace; {hint(nf)}",
+                                index=i, nearest_free=nf)
         if not free[idx[i]]:
             nf = nearest(i)
-            raise WaypointError(f"waypoint {i + 1} lies in an obstacle (point {idx[i] + 1}); "
-                                f"nearest free point is {nf}", index=i, nearest_free=nf)
+            raise WaypointError(f"waypoint {i + 1} lies in an obstacle (point "
+                                f"{at(int(idx[i]) + 1)}); {hint(nf)}", index=i,
+                                nearest_free=nf)
     return idx
 
 

@@ -20,11 +20,13 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeAlias
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # trimesh is imported when a mesh is read (a scene of shapes needs none)
+    import trimesh
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY, check_budget
 from antpath.geometry.errors import GridLimitError, MeshError, SceneError
@@ -326,6 +328,8 @@ def load_mesh_bytes(data: bytes, file_type: str, *, name: str,
         holds; bytes that are no STL say so), no faces, non-finite vertices or only
         degenerate faces.
     """
+    import trimesh
+
     where = field or name
     ftype = str(file_type).lower().lstrip(".")
     if ftype not in MESH_TYPES:

@@ -1,22 +1,29 @@
 """The antpath command line: one subcommand per module in antpath.service.commands.
 
-Every user error ends as one line on stderr and exit code 2, with nothing on stdout. A path
-that fails certification against the meshes (a bug) ends as one line and exit code 3.
+Every user error ends as one line on stderr and exit code 2, with nothing on stdout (a file
+that cannot be written included). A path that fails certification against the meshes (a bug)
+ends as one line and exit code 3. Output into a closed pipe (``antpath plan ... | head -3``)
+ends quietly, with the shell's convention for a broken pipe (exit code 141 = 128 + SIGPIPE).
+
+Start-up is cheap: this module and every command's ``register`` import only the standard
+library and light modules (the argument tables); a command's ``run`` imports what it needs
+(trimesh, the numba kernels, FastAPI, Dask, matplotlib), so ``--help`` and argument errors
+answer at once.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
+import errno
 import importlib
+import os
 import re
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from antpath.aco.errors import ACOError
-from antpath.geometry.errors import GeometryError
-from antpath.service.errors import UserError
-from antpath.service.planning import UnsafePathError
+from antpath.geometry.errors import AntpathError
 
 COMMANDS = ("grid", "plan", "serve", "replay", "demo", "sweep", "export", "tsp", "batch")
 
@@ -41,7 +48,43 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)} "
+                     f"(see {self.prog} --help)\n")
+
+    def parse_known_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                         namespace: argparse.Namespace | None = None
+                         ) -> tuple[argparse.Namespace, list[str]]:
+        # A command's unknown option is that command's error (``antpath plan: ...``, with a
+        # suggestion from its own options), not the top-level parser's.
+        ns, extras = super().parse_known_args(args, namespace)
+        if extras and self._is_command:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return ns, extras
+
+    @property
+    def _is_command(self) -> bool:
+        return " " in self.prog
+
+    def _suggestion(self, message: str) -> str:
+        """``" (did you mean --mode?)"`` for a near miss, by difflib (argparse suggests
+        only from Python 3.14)."""
+        unknown = re.match(r"unrecognized arguments: (.*)", message)
+        if unknown:
+            options = [o for o in self._option_string_actions if o.startswith("--")]
+            for token in unknown.group(1).split():
+                if token.startswith("--"):
+                    close = difflib.get_close_matches(token.split("=", 1)[0], options, n=1)
+                    if close:
+                        return f" (did you mean {close[0]}?)"
+            return ""
+        choice = re.match(r"argument .*: invalid choice: '([^']*)' \(choose from (.*)\)$",
+                          message)
+        if choice:
+            choices = re.findall(r"'([^']*)'", choice.group(2))
+            close = difflib.get_close_matches(choice.group(1), choices, n=1)
+            if close:
+                return f" (did you mean {close[0]!r}?)"
+        return ""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -77,7 +120,7 @@ def cli_field(field: str | None) -> str | None:
     return field
 
 
-def user_message(exc: UserError | GeometryError | ACOError) -> str:
+def user_message(exc: AntpathError) -> str:
     field = cli_field(exc.field)
     return f"{field}: {exc.message}" if field else exc.message
 
@@ -97,17 +140,48 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        return int(args.run(args) or 0)
-    except (UserError, GeometryError, ACOError) as exc:
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:
+        return _closed_pipe()
+    except AntpathError as exc:
         print(f"antpath {args.command}: error: {user_message(exc)}", file=sys.stderr)
         return 2
-    except UnsafePathError as exc:
-        # A bug, not a user error: loud, distinct exit code, and no path was returned.
-        print(f"antpath {args.command}: BUG: unsafe path refused: {exc}", file=sys.stderr)
-        return 3
+    except OSError as exc:
+        if exc.errno == errno.EPIPE:
+            return _closed_pipe()
+        # a file the command could not read or write: one line naming it, not a traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"antpath {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"antpath {args.command}: interrupted", file=sys.stderr)
         return 130
+    except RuntimeError as exc:
+        planning = sys.modules.get("antpath.service.planning")
+        if planning is not None and isinstance(exc, planning.UnsafePathError):
+            # A bug, not a user error: loud, distinct exit code, and no path was returned.
+            print(f"antpath {args.command}: BUG: unsafe path refused: {exc}", file=sys.stderr)
+            return 3
+        raise
+
+
+#: The exit code of a command whose output pipe was closed by its reader: the shell's
+#: 128 + SIGPIPE, what ``yes | head -1`` leaves in ``PIPESTATUS``.
+PIPE_CLOSED = 141
+
+
+def _closed_pipe() -> int:
+    """The reader of stdout went away (``| head``): stop quietly, as ``cat`` would."""
+    try:
+        # Python flushes stdout again at exit; point it at /dev/null so that flush is silent.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
+    return PIPE_CLOSED
 
 
 if __name__ == "__main__":

@@ -18,12 +18,17 @@ import statistics
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from antpath.aco.errors import ACOError
+from antpath.aco.params import PARAMETERS
 from antpath.service.errors import UserError
-from antpath.service.executor import Executor, LocalExecutor, Lost, map_tasks
-from antpath.service.planning import PARAM_NAMES, PlanRequest, plan_report
+from antpath.service.request import PlanRequest
+
+if TYPE_CHECKING:  # the executor (Dask) and the planner are imported where they run
+    from antpath.service.executor import Executor
+
+PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
 
 __all__ = [
     "PAPER_REQUEST",
@@ -165,6 +170,7 @@ class SweepResult:
 def _run_one(payload: tuple[Any, Any], spec: SweepSpec,
              task: tuple[int, int, float, int]) -> RunOutcome:
     """One run on a worker; ``payload`` (scene, grid) reaches each worker once, by hash."""
+    from antpath.service.planning import plan_report
     from antpath.service.worker import scene_world
 
     scene, grid, world = scene_world(*payload)
@@ -204,6 +210,8 @@ def run_sweep(spec: SweepSpec, scene: Any, grid: Any, *, workers: int | None = N
     ``on_done`` is called as each run finishes (progress bars). A run whose worker kept
     dying (see :func:`service.executor.map_tasks`) is a failed run with that error.
     """
+    from antpath.service.executor import LocalExecutor, Lost, map_tasks
+
     tasks = spec.tasks()
     outcomes: list[RunOutcome | None] = [None] * len(tasks)
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))

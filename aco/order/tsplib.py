@@ -229,9 +229,12 @@ def _numeric(line: str) -> bool:
 def _build(head: dict[str, str], coords: dict[int, list[float]], weights: list[float],
            name: str) -> Instance:
     kind = head.get("TYPE", "TSP").split()[0].upper() if head.get("TYPE") else "TSP"
-    if kind not in ("TSP", "ATSP"):
-        raise ACOError(f"{name}: TYPE {kind} is not a travelling-salesman instance",
-                       field="TYPE")
+    if kind == "ATSP":
+        raise ACOError(f"{name}: TYPE ATSP (asymmetric) is not supported: the order solver "
+                       "is for symmetric instances, TYPE TSP", field="TYPE")
+    if kind != "TSP":
+        raise ACOError(f"{name}: TYPE {kind} is not supported; only TYPE TSP (a symmetric "
+                       "travelling-salesman instance)", field="TYPE")
     wtype = head.get("EDGE_WEIGHT_TYPE", "EUC_2D" if coords else "").upper()
     dim_text = head.get("DIMENSION")
     if dim_text is not None:
@@ -251,7 +254,7 @@ def _build(head: dict[str, str], coords: dict[int, list[float]], weights: list[f
                            f"{', '.join(FORMATS)}", field="EDGE_WEIGHT_FORMAT")
         matrix = _explicit(weights, n, fmt, name)
         xy = None
-        if kind == "TSP" and not np.array_equal(matrix, matrix.T):
+        if not np.array_equal(matrix, matrix.T):
             raise ACOError(f"{name}: TYPE TSP but the weights are not symmetric",
                            field="EDGE_WEIGHT_SECTION")
     else:

@@ -7,12 +7,11 @@ import sys
 import time
 from pathlib import Path
 
-from tqdm import tqdm
-
-from antpath.service.batch import read_jobs, run_batch
+from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import add_scheduler_argument, whole_number
-from antpath.service.executor import open_executor
-from antpath.service.progress import want_progress
+
+#: The exit code when every job was read but some failed (their problems are in the results).
+JOBS_FAILED = 1
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,22 +27,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=whole_number(1, 1024), default=None, metavar="N",
                    help="local worker processes without --scheduler (default: one per CPU)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.epilog = (f"Exit code 0 when every job is done, {JOBS_FAILED} when a job failed (its "
+                "problem is its line in results.jsonl; a rerun retries only the failed and "
+                "missing jobs), 2 for a bad jobs file or option.")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from antpath.service.batch import read_jobs, run_batch
+    from antpath.service.executor import open_executor
+    from antpath.service.progress import want_progress
+
     jobs_file = Path(args.jobs)
+    out = check_folder(args.out, "--out")
     n = len(read_jobs(jobs_file))  # a bad line fails before a cluster is started
     executor = open_executor(args.scheduler) if args.scheduler else None
     t0 = time.perf_counter()
     try:
         with tqdm(total=n, desc="batch", unit="job", disable=not want_progress(args.quiet),
                   file=sys.stderr, dynamic_ncols=True) as bar:
-            report = run_batch(jobs_file, Path(args.out), executor=executor,
+            report = run_batch(jobs_file, out, executor=executor,
                                workers=args.workers, on_done=lambda _: bar.update(1))
     finally:
         if executor is not None:
             executor.close()
     print(f"{report.jobs} jobs: {report.done} done, {report.failed} failed, {report.skipped} "
           f"already in {report.results} ({time.perf_counter() - t0:.1f} s)")
+    if report.failed:
+        print(f"antpath batch: {report.failed} of {report.jobs} jobs failed; their problems "
+              f"are in {report.results}", file=sys.stderr)
+        return JOBS_FAILED
     return 0

@@ -18,14 +18,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
-from tqdm import tqdm
-
-from antpath.geometry.grid import build_grid
-from antpath.geometry.world import World
+from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import write_waypoints_txt
-from antpath.service.planning import PlanRequest, execute_plan
-from antpath.service.progress import ProgressBar, want_progress
-from antpath.service.scenefile import load_scene_file
+from antpath.service.request import PlanRequest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -89,6 +84,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from antpath.service.progress import want_progress
+
+    check_folder(args.out, "--out")
     run_demo(Path(args.out), quick=args.quick, plots=not args.no_plots,
              progress=want_progress(args.quiet))
     return 0
@@ -101,10 +99,18 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
 
     Also writes ``out/summary.json`` with the same records.
     """
+    from tqdm import tqdm
+
+    from antpath.geometry.grid import build_grid
+    from antpath.geometry.world import World
+    from antpath.service.planning import execute_plan
+    from antpath.service.progress import ProgressBar
+    from antpath.service.scenefile import load_scene_file
+
     stdout = stdout if stdout is not None else sys.stdout
     t_start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    scenes: dict[str, tuple[Any, Any, World, float]] = {}
+    scenes: dict[str, tuple[Any, Any, Any, float]] = {}
     records: list[dict[str, Any]] = []
     steps = len({r.scene for r in runs}) + len(runs) + (len(runs) if plots else 0)
     outer = tqdm(total=steps, desc="demo", unit="step", disable=not progress, file=sys.stderr,

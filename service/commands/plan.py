@@ -9,6 +9,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from antpath.aco.errors import ParameterError
 from antpath.aco.params import (
@@ -19,15 +20,18 @@ from antpath.aco.params import (
     TAUT_BUDGET_MAX,
     ParamSpec,
 )
-from antpath.geometry.grid import build_grid
-from antpath.geometry.world import World
+from antpath.service.commands.outputs import check_folder, written
 from antpath.service.errors import UserError
 from antpath.service.formats import clearance as fmt_clearance
 from antpath.service.formats import length as fmt_length
 from antpath.service.formats import order_text, waypoint_lines, waypoint_number
-from antpath.service.planning import PARAM_NAMES, PlanRequest, execute_plan, validate_request
-from antpath.service.progress import ProgressBar, want_progress
-from antpath.service.scenefile import load_scene_file
+from antpath.service.request import PlanRequest
+
+if TYPE_CHECKING:
+    from antpath.service.progress import ProgressBar
+
+#: The solver parameters' names, in the table's order (``--param NAME=VALUE``).
+PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
 
 #: The API's limit on seeds (api_models.PlanIn), so the CLI refuses what the API refuses.
 SEED_MAX = 2**63 - 1
@@ -228,9 +232,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def write_waypoints_txt(path: Path, waypoints: list[list[float]]) -> None:
-    """``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md)."""
-    with open(path, "w", encoding="ascii") as f:
+def write_waypoints_txt(path: Path, waypoints: list[list[float]], *,
+                        flag: str = "--out") -> None:
+    """``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md);
+    written whole (a ``.part`` file renamed into place) or not at all."""
+    with written(path, flag, encoding="ascii") as f:
         f.write(waypoint_lines(waypoints))
 
 
@@ -240,14 +246,22 @@ def run_name(doc_hash: str, seed: int) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from antpath.geometry.grid import build_grid
+    from antpath.geometry.world import World
+    from antpath.service.planning import execute_plan, validate_request
+    from antpath.service.progress import ProgressBar, want_progress
+    from antpath.service.scenefile import load_scene_file
+
     request = request_from_args(args)
+    # every target is checked before the scene is read: a refused input writes nothing
+    out = check_folder(args.out, "--out") if args.out else None
+    record_dir = check_folder(args.record, "--record") if args.record else out
+    plot_dir = check_folder(args.plot, "--plot") if args.plot else None
     scene = load_scene_file(args.scene,
                             max_memory=args.max_memory)
     world = World(scene)  # one collision world for the grid, the smoothing and the check
     grid = build_grid(scene, world=world)
     validate_request(grid, request)
-    out = Path(args.out) if args.out else None
-    record_dir = Path(args.record) if args.record else out
     bar = ProgressBar(enabled=want_progress(args.quiet))
     assert request.seed is not None
     if record_dir is None:
@@ -256,33 +270,56 @@ def run(args: argparse.Namespace) -> int:
         finally:
             bar.close()
     else:
-        record_dir.mkdir(parents=True, exist_ok=True)
-        mcap_path = record_dir / run_name(scene.content_hash, request.seed)
-        tmp = mcap_path.with_suffix(".mcap.part")
-        try:
-            with open(tmp, "wb") as f:
-                result = execute_plan(scene, grid, request, mcap=f, observer=bar, world=world)
-            tmp.replace(mcap_path)
-        except BaseException:
-            bar.close()
-            if tmp.exists():
-                tmp.replace(mcap_path.with_suffix(".failed.mcap"))
-            raise
-        bar.close()
-        result["recording"] = str(mcap_path)
+        result = _recorded_plan(scene, grid, request, world, bar, record_dir,
+                                "--record" if args.record else "--out")
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         write_waypoints_txt(out / "waypoints.txt", result["waypoints"])
-    if args.plot:
+    if plot_dir is not None:
         from antpath.service import plots
 
-        plots.plot_result(scene, grid, result, Path(args.plot), world=world)
+        try:
+            plots.plot_result(scene, grid, result, plot_dir, world=world)
+        except OSError as exc:
+            raise UserError(f"cannot write the pictures into {plot_dir}: "
+                            f"{exc.strerror or exc}", field="--plot") from None
     if args.json:
         json.dump(result, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
     else:
         print_summary(result)
     return 0
+
+
+def _recorded_plan(scene: Any, grid: Any, request: PlanRequest, world: Any, bar: ProgressBar,
+                   record_dir: Path, flag: str) -> dict[str, Any]:
+    """Plan with a recording in ``record_dir``: ``run-*.mcap`` when complete, ``*.failed.mcap``
+    when the plan failed after it started."""
+    from antpath.service.planning import execute_plan
+
+    assert request.seed is not None
+    try:
+        record_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the folder {record_dir}: {exc.strerror or exc}",
+                        field=flag) from None
+    mcap_path = record_dir / run_name(scene.content_hash, request.seed)
+    tmp = mcap_path.with_suffix(".mcap.part")
+    try:
+        try:
+            f = open(tmp, "wb")
+        except OSError as exc:
+            raise UserError(f"cannot write {tmp}: {exc.strerror or exc}", field=flag) from None
+        with f:
+            result = execute_plan(scene, grid, request, mcap=f, observer=bar, world=world)
+        tmp.replace(mcap_path)
+    except BaseException:
+        bar.close()
+        if tmp.exists():
+            tmp.replace(mcap_path.with_suffix(".failed.mcap"))
+        raise
+    bar.close()
+    result["recording"] = str(mcap_path)
+    return result
 
 
 def print_summary(result: dict) -> None:

@@ -7,8 +7,8 @@ import json
 import sys
 from typing import Any
 
+from antpath.service.commands.outputs import check_folder
 from antpath.service.formats import order_text, waypoint_number
-from antpath.service.replay import read_run, verify_run, write_plots
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,9 +27,12 @@ def _fmt(x: Any, spec: str = ".4g") -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from antpath.service.replay import read_run, verify_run, write_plots
+
+    plot_dir = check_folder(args.plot, "--plot") if args.plot else None
     summary = read_run(args.recording)
     report = verify_run(summary) if args.verify else None
-    plots = [str(p) for p in write_plots(summary, args.plot)] if args.plot else []
+    plots = [str(p) for p in write_plots(summary, plot_dir)] if plot_dir else []
     if args.json:
         doc = summary.to_doc()
         if report is not None:

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 from pathlib import Path
+from typing import Any
 
 from antpath.service.commands.plan import add_scheduler_argument, memory_size, whole_number
 
@@ -50,6 +52,34 @@ def run(args: argparse.Namespace) -> int:
     app = create_app(Path(args.data), max_upload=args.max_upload, max_cells=args.max_cells,
                      workers=workers, warm=True, max_memory=args.max_memory,
                      scheduler=args.scheduler)
-    uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level,
-                timeout_graceful_shutdown=5)
+    config = uvicorn.Config(app, host=args.host, port=args.port, log_level=args.log_level,
+                            timeout_graceful_shutdown=5)
+    server_class(uvicorn.Server)(config).run()
     return 0
+
+
+def server_class(base: type) -> type:
+    """``uvicorn.Server`` that logs where the workbench is once it listens."""
+
+    class Server(base):  # type: ignore[misc, valid-type]
+        async def startup(self, sockets: Any = None) -> None:
+            await super().startup(sockets=sockets)
+            if not self.started:
+                return
+            port = self.config.port
+            if port == 0 and self.servers and self.servers[0].sockets:
+                port = self.servers[0].sockets[0].getsockname()[1]
+            url = workbench_url(self.config.host, port)
+            logging.getLogger("uvicorn.error").info(
+                "antpath workbench at %s (API reference at %sdocs)", url, url)
+
+    return Server
+
+
+def workbench_url(host: str, port: int) -> str:
+    """The address a browser on this machine opens: a wildcard host is shown as localhost,
+    an IPv6 address in brackets."""
+    shown = "localhost" if host in ("0.0.0.0", "::", "") else host
+    if ":" in shown and not shown.startswith("["):
+        shown = f"[{shown}]"
+    return f"http://{shown}:{port}/"

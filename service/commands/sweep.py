@@ -8,11 +8,10 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
-from tqdm import tqdm
-
-from antpath.geometry.grid import build_grid
 from antpath.service.commands.demo import EXAMPLES
+from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import (
     add_request_arguments,
     add_scheduler_argument,
@@ -22,10 +21,7 @@ from antpath.service.commands.plan import (
     whole_number,
 )
 from antpath.service.errors import UserError
-from antpath.service.executor import open_executor
-from antpath.service.planning import PlanRequest, validate_request
-from antpath.service.progress import want_progress
-from antpath.service.scenefile import load_scene_file
+from antpath.service.request import PlanRequest
 from antpath.service.sweep import (
     PAPER_VALUES,
     SweepSpec,
@@ -95,16 +91,29 @@ def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from antpath.geometry.grid import build_grid
+    from antpath.service.executor import open_executor
+    from antpath.service.planning import validate_request
+    from antpath.service.progress import want_progress
+    from antpath.service.scenefile import load_scene_file
+
     scene_path, spec = spec_from_args(args)
     if args.workers is not None and args.workers < 1:
         raise UserError("need at least one worker", field="--workers")
+    out = check_folder(args.out, "--out")
     scene = load_scene_file(scene_path)
     grid = build_grid(scene)
     validate_request(grid, spec.request)
+    solvers = []
     for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
         for value in var.values:
-            validate_request(grid, spec.run_request(vi, value, spec.base_seed))
-    out = Path(args.out)
+            solvers.append(validate_request(grid, spec.run_request(vi, value,
+                                                                   spec.base_seed)))
+    if solvers and all(p.seed_optimum or p.exact for p in solvers):
+        print(f"antpath sweep: warning: {measures_nothing(spec.request.preset, solvers)}",
+              file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)
     n = len(spec.tasks())
     executor = open_executor(args.scheduler) if args.scheduler else None
@@ -129,6 +138,15 @@ def run(args: argparse.Namespace) -> int:
     print_summary(summary)
     print(f"\n{n} runs in {seconds:.1f} s; wrote {', '.join(str(f) for f in files)}")
     return 0
+
+
+def measures_nothing(preset: str, solvers: list[Any]) -> str:
+    """Why a sweep whose every run starts from (or is) the exact optimum measures nothing."""
+    why = ("skips the ants (exact)" if all(p.exact for p in solvers) else
+           "seeds the ants with the exact optimum (seed_optimum)")
+    return (f"preset {preset} {why}, so every run reaches the optimum whatever the varied "
+            "values: the sweep measures nothing; use --preset paper (as docs/sweep.md does) "
+            "or --seed-optimum false")
 
 
 def _pct(x: float | None, width: int, digits: int) -> str:

@@ -9,15 +9,13 @@ import math
 import sys
 import time
 
-import numpy as np
-
-from antpath.aco.order import OrderOptions, find_order, tsplib
 from antpath.service.errors import UserError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("tsp", help="solve a TSPLIB instance (closed tour) with the order solver")
-    p.add_argument("file", help="TSPLIB .tsp file (EUC_2D, CEIL_2D, ATT, GEO, EXPLICIT, ...)")
+    p.add_argument("file", help="TSPLIB .tsp file, TYPE TSP (symmetric; EUC_2D, CEIL_2D, ATT, "
+                                "GEO, EXPLICIT, ...); ATSP is refused")
     p.add_argument("--seconds", type=float, default=10.0,
                    help="time limit of the colonies (default 10)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -31,6 +29,10 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"must be in (0, 86400], got {args.seconds!r}", field="--seconds")
     if not 0 <= args.seed < 2**63:
         raise UserError(f"must be in [0, 2^63), got {args.seed!r}", field="--seed")
+    import numpy as np
+
+    from antpath.aco.order import OrderOptions, find_order, tsplib
+
     t0 = time.perf_counter()
     inst = tsplib.read(args.file)
     res = find_order(inst.matrix.astype(np.float64), rng=np.random.default_rng(args.seed),

@@ -29,10 +29,12 @@ import re
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:  # scipy is imported where a program is made, not by ``antpath --help``
+    from scipy.spatial.transform import Rotation
 
 from antpath.service.errors import UserError
 
@@ -162,6 +164,8 @@ class ProgramFile:
 
 def rotation_xyz(angles_deg: Sequence[float]) -> Rotation:
     """Fixed-axis X-Y-Z angles in degrees (``R = Rz Ry Rx``)."""
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_euler("xyz", list(angles_deg), degrees=True)
 
 
