@@ -197,8 +197,15 @@ class Planner:
         from antpath.service.planning import Tee
         from antpath.service.recording import PlanRecorder
 
-        with open(record, "wb") as f, PlanRecorder(f, scene=self.scene, request=request,
-                                                   grid=self.grid) as recorder:
+        try:
+            f = open(record, "wb")
+        except OSError as exc:
+            from antpath.service.errors import UserError
+
+            raise UserError(f"cannot write the recording {record}: {exc.strerror or exc}",
+                            field="record") from None
+        with f, PlanRecorder(f, scene=self.scene, request=request,
+                             grid=self.grid) as recorder:
             report = plan_report(self.scene, self.grid, request, world=self.world,
                                  observer=Tee(recorder, observer))
             recorder.result(report.to_doc())

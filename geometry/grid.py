@@ -110,6 +110,20 @@ class Grid:
         """Number of movement points ``N``."""
         return int(self.obs.shape[0])
 
+    def __repr__(self) -> str:
+        """One line: cells, free points, connectivity, pitch, workspace (no arrays)."""
+        nx, ny, nz = self.cells
+        free = int(np.count_nonzero(self.obs))
+
+        def xyz(v: NDArray[np.float64]) -> str:
+            return "(" + ", ".join(f"{float(c):.6g}" for c in v) + ")"
+
+        return (f"Grid({nx} x {ny} x {nz} = {self.n_points:,} cells, {free:,} free, "
+                f"connectivity {self.connectivity}, pitch "
+                f"{' x '.join(f'{float(p):.6g}' for p in self.pitch)}, workspace "
+                f"{xyz(self.workspace_min)}..{xyz(self.workspace_max)}, hash "
+                f"{self.content_hash[:12]})")
+
     @property
     def compact(self) -> bool:
         """True when the moves are bit masks (a lattice connectivity)."""
@@ -494,6 +508,20 @@ def _write_matrix(out: IO[str], name: str, rows: NDArray[Any], fmt: str) -> None
     np.savetxt(out, rows, fmt=fmt)
 
 
+def _write_numbered(out: IO[str], name: str, values: NDArray[np.float64]) -> None:
+    """Write a section of numbered float rows ``i v1 v2 ...``.
+
+    Each float in its shortest form that reads back to the same float64 (``0.3``, not
+    ``0.29999999999999999``).
+    """
+    n, k = values.shape
+    out.write(f"{name} {n} {k + 1}\n")
+    for start in range(0, n, 65536):  # Python's repr is the shortest round-trip form
+        rows = values[start:start + 65536].tolist()
+        out.write("".join(f"{start + i + 1} {' '.join(map(repr, row))}\n"
+                          for i, row in enumerate(rows)))
+
+
 def write_pre_txt(grid: Grid, file: IO[str]) -> None:
     """Write the paper's pre-processor txt file (section 2.1.5).
 
@@ -507,7 +535,8 @@ def write_pre_txt(grid: Grid, file: IO[str]) -> None:
         (number, x, y, z), ``obs`` (number, 0/1), ``znodes`` (the node count along Z),
         ``mov``, ``S`` (number, value); then antpath's additions ``allowed`` (0/1 per
         ``mov`` entry) and ``meta`` (one JSON line: workspace, cells, connectivity, hash).
-        Floats are written with 17 significant digits so the file round-trips exactly.
+        Floats are written in their shortest form that reads back exactly (Python's
+        ``repr``: ``0.3``, not ``0.29999999999999999``), so the file round-trips.
 
     Raises
     ------
@@ -521,19 +550,16 @@ def write_pre_txt(grid: Grid, file: IO[str]) -> None:
             f"{format_bytes(400.0 * grid.n_points)}) is not written past {DENSE_MAX_CELLS} "
             f"cells; save the grid as .npz instead", field="txt")
     nodes = node_coordinates(grid.workspace_min, grid.workspace_max, grid.cells)
-    num = np.arange(1, nodes.shape[0] + 1, dtype=np.float64)[:, None]
-    f17 = "%.17g"
-    _write_matrix(file, "nodes", np.hstack([num, nodes]), f17)
+    _write_numbered(file, "nodes", np.asarray(nodes, np.float64))
     el = elements(grid.cells)
     _write_matrix(file, "elements", np.hstack([np.arange(1, el.shape[0] + 1)[:, None], el]),
                   "%d")
     pnum = np.arange(1, grid.n_points + 1)
-    _write_matrix(file, "nodes2", np.hstack([pnum[:, None].astype(np.float64), grid.points]),
-                  f17)
+    _write_numbered(file, "nodes2", np.asarray(grid.points, np.float64))
     _write_matrix(file, "obs", np.stack([pnum, grid.obs.astype(np.int64)], axis=1), "%d")
     file.write(f"znodes 1 1\n{grid.cells[2] + 1}\n")
     _write_matrix(file, "mov", grid.mov, "%d")
-    _write_matrix(file, "S", np.stack([pnum.astype(np.float64), grid.S], axis=1), f17)
+    _write_numbered(file, "S", np.asarray(grid.S, np.float64)[:, None])
     _write_matrix(file, "allowed", grid.allowed.astype(np.uint8), "%d")
     meta = {"workspace_min": grid.workspace_min.tolist(),
             "workspace_max": grid.workspace_max.tolist(), "cells": list(grid.cells),

@@ -218,6 +218,21 @@ class Scene:
         """Number of movement points ``nx*ny*nz``."""
         return int(np.prod(self.cells))
 
+    def __repr__(self) -> str:
+        """One line: cells, pitch, tool, connectivity, obstacles by kind (no arrays)."""
+        nx, ny, nz = self.cells
+        kinds: dict[str, int] = {}
+        for ob in self.obstacles:
+            kind = type(ob).__name__.removesuffix("Obstacle").lower()
+            kinds[kind] = kinds.get(kind, 0) + 1
+        obstacles = ", ".join(f"{n} {k}" for k, n in kinds.items()) or "none"
+        tool = " x ".join(f"{float(s):.6g}" for s in np.atleast_1d(self.tool.size))
+        margin = f", safety margin {self.safety_margin:g}" if self.safety_margin else ""
+        return (f"Scene({nx} x {ny} x {nz} = {self.n_points:,} cells, pitch "
+                f"{' x '.join(f'{float(p):.6g}' for p in self.pitch)}, tool "
+                f"{self.tool.kind} {tool}, connectivity {self.connectivity}, obstacles: "
+                f"{obstacles}{margin}, hash {self.content_hash[:12]})")
+
 
 # ----------------------------------------------------------------------------- helpers
 

@@ -126,6 +126,16 @@ def user_message(exc: AntpathError) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one ``antpath`` command line; the exit code (0 done, 2 a user error, 3 a bug)."""
+    try:
+        code = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:
+        return _closed_pipe()
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -141,16 +151,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         code = int(args.run(args) or 0)
-        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        sys.stdout.flush()
         return code
     except BrokenPipeError:
-        return _closed_pipe()
+        raise
     except AntpathError as exc:
         print(f"antpath {args.command}: error: {user_message(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
         if exc.errno == errno.EPIPE:
-            return _closed_pipe()
+            raise BrokenPipeError(*exc.args) from None
         # a file the command could not read or write: one line naming it, not a traceback
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"antpath {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)

@@ -13,7 +13,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 #: Decimal places of every coordinate in a waypoint text file.
 COORD_DECIMALS = 9
@@ -57,6 +59,34 @@ def waypoint_number(index: int) -> int:
 def order_text(order: Sequence[int], *, closed: bool = False) -> str:
     """A visiting order for people: 1-based waypoint numbers joined by arrows."""
     nums = [waypoint_number(i) for i in order]
-    if closed and nums:
+    if closed and len(nums) > 1 and nums[-1] != nums[0]:  # a closed order may end at its start
         nums.append(nums[0])
     return "->".join(str(n) for n in nums)
+
+
+def pitch_as_given(pitch: Sequence[float], doc: Mapping[str, Any]) -> list[float]:
+    """The cell sizes for people: the ``pitch`` the scene document gave, where the grid has it.
+
+    The grid's pitch is ``extent / cells``, which rounds: a typed ``0.025`` comes back as
+    ``0.024999999999999998`` on some axes. Where it lies within 1e-9 (relative) of the
+    document's ``pitch``, the typed value is returned; elsewhere (``cells`` given, or an
+    extent that is no multiple of the pitch) the computed float, which JSON writes in its
+    shortest round-trip form.
+
+    Parameters
+    ----------
+    pitch : (3,) sequence of float
+        The grid's pitch along X, Y, Z.
+    doc : mapping
+        The scene document.
+
+    Returns
+    -------
+    list of float
+    """
+    given = doc.get("pitch")
+    out = [float(p) for p in pitch]
+    if isinstance(given, bool) or not isinstance(given, int | float):
+        return out
+    typed = float(given)
+    return [typed if math.isclose(p, typed, rel_tol=1e-9, abs_tol=0.0) else p for p in out]

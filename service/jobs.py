@@ -43,6 +43,7 @@ from antpath.service.executor import (
     WorkerDied,
     open_executor,
 )
+from antpath.service.formats import pitch_as_given
 from antpath.service.planning import PlanRequest, validate_request
 from antpath.service.problems import problem
 from antpath.service.store import CANCEL_SHUTDOWN, PlanRow, SceneRow, Store, write_atomic
@@ -228,7 +229,7 @@ class Jobs:
             counts = out["grid"]
         grid_doc = {**counts, "cells_xyz": list(scene.cells),
                     "connectivity": scene.connectivity,
-                    "pitch": [float(p) for p in scene.pitch],
+                    "pitch": pitch_as_given(scene.pitch, doc),
                     "workspace": {"min": scene.workspace_min.tolist(),
                                   "max": scene.workspace_max.tolist()}}
         row = self.store.add_scene(sid, scene.content_hash, doc, grid_doc, mesh_ids)

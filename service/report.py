@@ -73,6 +73,18 @@ class PlanReport:
         """Smallest distance between the swept tool and any obstacle (certified)."""
         return float(self.certificate.min_clearance)
 
+    def __repr__(self) -> str:
+        """One line for people: order, length, gap to the grid optimum, clearance, seconds."""
+        from antpath.service.formats import clearance, length, order_text
+
+        result = self.result
+        optimum = sum(float(leg.optimum) for leg in result.legs)
+        gap = float(result.grid_length) / optimum - 1.0 if optimum > 0 else 0.0
+        return (f"PlanReport(order {order_text(self.order, closed=bool(result.closed))}, "
+                f"length {length(self.length)}, gap {100 * gap:.2f}%, min clearance "
+                f"{clearance(self.min_clearance)}, {len(self.waypoints)} vertices, seed "
+                f"{self.seed}, seconds {self.seconds:.2f})")
+
     def to_doc(self) -> dict[str, Any]:
         """The JSON-ready document (``antpath plan --json``, the API's ``result``)."""
         result = self.result

@@ -20,6 +20,7 @@ from typing import Any, TextIO
 
 from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import write_waypoints_txt
+from antpath.service.formats import order_text
 from antpath.service.request import PlanRequest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -197,7 +198,7 @@ def print_table(records: list[dict[str, Any]], stdout: TextIO) -> None:
         gap = result["grid_length"] / opt - 1 if opt > 0 else 0.0
         extra = ""
         if result.get("mode") == "auto":
-            order = "->".join(str(int(i) + 1) for i in result["order"])
+            order = order_text(result["order"], closed=bool(result.get("closed")))
             extra = f"  order {order}"
             if result.get("optimal_order_length") is not None:
                 extra += f" (Held-Karp {result['optimal_order_length']:.4g})"

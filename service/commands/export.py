@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any, NoReturn
 
+from antpath.service.commands.outputs import check_file, written
 from antpath.service.errors import UserError
 from antpath.service.programs import FORMATS, ProgramOptions, dialect, render
 from antpath.service.programs.common import (
@@ -128,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
         if exc.field and not exc.field.startswith("--"):
             raise UserError(exc.message, field=f"--{exc.field}") from None
         raise
+    if args.out is not None:
+        check_file(args.out, "--out")
     doc = read_plan(args.plan)
     files = render(doc, args.format, options, source=Path(args.plan).name)
     if args.out is None:
@@ -137,13 +140,11 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(files[0].text)
         return 0
     out = Path(args.out)
-    written = []
+    names = []
     for k, pf in enumerate(files):
         target = out if k == 0 else out.parent / pf.filename
-        try:
-            target.write_text(pf.text, encoding="ascii", newline="\n")
-        except OSError as exc:
-            raise UserError(f"cannot write: {exc.strerror or exc}", field=str(target)) from None
-        written.append(str(target))
-    print(f"wrote {', '.join(written)}")
+        with written(target, "--out", encoding="ascii", newline="\n") as f:
+            f.write(pf.text)
+        names.append(str(target))
+    print(f"wrote {', '.join(names)}")
     return 0

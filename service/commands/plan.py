@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,6 +21,7 @@ from antpath.aco.params import (
     TAUT_BUDGET_MAX,
     ParamSpec,
 )
+from antpath.geometry.errors import AntpathError
 from antpath.service.commands.outputs import check_folder, written
 from antpath.service.errors import UserError
 from antpath.service.formats import clearance as fmt_clearance
@@ -164,7 +166,8 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
                         "shortest order too (default manual)")
     p.add_argument("--end", choices=("fixed", "free"), default="free",
                    help="auto mode: keep the last waypoint last (fixed) or not (free, the "
-                        "default)")
+                        "default); manual mode always ends at the last waypoint, so --end "
+                        "fixed there is refused")
     p.add_argument("--closed", action="store_true",
                    help="auto mode: return to the first waypoint at the end")
     p.add_argument("--preset", choices=("paper", "default", "exact"), default="default",
@@ -190,12 +193,62 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
     add_param_flags(p)
 
 
-def request_from_args(args: argparse.Namespace) -> PlanRequest:
+def check_targets(targets: tuple, flag: str, *, mode: str) -> None:
+    """The CLI's checks of the targets before a scene is read (one line naming ``flag``).
+
+    At least two; no leg from a target to itself: in manual mode no target twice in a
+    row, in auto mode (which may visit them in any order) no target twice.
+    """
+    if len(targets) < 2:
+        raise UserError(f"at least two waypoints are needed, got {len(targets)}", field=flag)
+    seen: dict[object, int] = {}
+    for i, t in enumerate(targets):
+        if mode == "manual":
+            j = i - 1 if i and targets[i - 1] == t else None
+        else:
+            j = seen.get(t)
+        if j is not None:
+            what = f"point {t}" if flag == "--points" else "the same coordinates"
+            raise UserError(f"waypoints {j + 1} and {i + 1} are both {what}: a leg from a "
+                            "point to itself", field=flag)
+        seen.setdefault(t, i)
+
+
+def targets_from_args(args: argparse.Namespace
+                      ) -> tuple[tuple[tuple[float, float, float], ...] | None,
+                                 tuple[int, ...] | None]:
+    """``(waypoints, points)`` of ``--waypoints`` / ``--points``, one of them ``None``;
+    checked with the mode and end (one line naming the option at fault)."""
     if (args.waypoints is None) == (args.points is None):
         raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    if args.mode == "manual" and args.end == "fixed":
+        raise UserError("only --mode auto reorders the waypoints; manual mode always ends at "
+                        "the last waypoint given: add --mode auto, or drop --end",
+                        field="--end")
+    waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
+    points = parse_points(args.points) if args.points is not None else None
+    if points is not None:
+        check_targets(points, "--points", mode=args.mode)
+    else:
+        check_targets(waypoints or (), "--waypoints", mode=args.mode)
+    return waypoints, points
+
+
+@contextlib.contextmanager
+def blame_points(request: PlanRequest) -> Iterator[None]:
+    """A waypoint error of a request given by ``--points`` names ``--points``."""
+    try:
+        yield
+    except AntpathError as exc:
+        if request.points is not None and (exc.field or "").startswith("waypoints"):
+            raise UserError(exc.message, field="--points") from None
+        raise
+
+
+def request_from_args(args: argparse.Namespace) -> PlanRequest:
+    waypoints, points = targets_from_args(args)
     return PlanRequest(
-        waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
-        points=parse_points(args.points) if args.points is not None else None,
+        waypoints=waypoints, points=points,
         mode=args.mode, end=args.end, closed=args.closed, preset=args.preset,
         smooth=args.smooth, seed=args.seed, params=parse_params(args.param, args),
         smoothing=args.smoothing, taut_budget=args.taut_budget,
@@ -218,7 +271,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "the table")
     p.add_argument("--out", metavar="DIR",
                    help="write waypoints.txt (fixed 9 decimals) and the run's recording "
-                        "run-<time>-<scene>-<seed>.mcap into DIR")
+                        "run-<time>-<scene>-<seed>.mcap into DIR (<scene>: the first 8 hex "
+                        "digits of the scene's content hash)")
     p.add_argument("--record", metavar="DIR",
                    help="write only the run's recording (.mcap) into DIR (default: no "
                         "recording, unless --out)")
@@ -261,7 +315,8 @@ def run(args: argparse.Namespace) -> int:
                             max_memory=args.max_memory)
     world = World(scene)  # one collision world for the grid, the smoothing and the check
     grid = build_grid(scene, world=world)
-    validate_request(grid, request)
+    with blame_points(request):
+        validate_request(grid, request)
     bar = ProgressBar(enabled=want_progress(args.quiet))
     assert request.seed is not None
     if record_dir is None:

@@ -16,8 +16,7 @@ from antpath.service.commands.plan import (
     add_request_arguments,
     add_scheduler_argument,
     parse_params,
-    parse_points,
-    parse_waypoints,
+    targets_from_args,
     whole_number,
 )
 from antpath.service.errors import UserError
@@ -77,11 +76,9 @@ def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
         return EXAMPLES / "paper75.json", spec
     if not args.scene:
         raise UserError("give a scene file (or --paper)", field="scene")
-    if (args.waypoints is None) == (args.points is None):
-        raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    waypoints, points = targets_from_args(args)
     request = PlanRequest(
-        waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
-        points=parse_points(args.points) if args.points is not None else None,
+        waypoints=waypoints, points=points,
         mode=args.mode, end=args.end, closed=args.closed, preset=args.preset,
         smooth=args.smooth if args.smooth is not None else False, seed=base_seed,
         params=parse_params(args.param, args), smoothing=args.smoothing,
