@@ -11,15 +11,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import fcl
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import ConvexHull
 
 from antpath.geometry.collision import clearance
 from antpath.geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
 
+# fcl and scipy.spatial are imported where a certificate is made: building a grid needs
+# neither (the start-up of ``antpath grid``).
 if TYPE_CHECKING:
+    import fcl
+
     from antpath.geometry.collision.world import World
 
 F64 = NDArray[np.float64]
@@ -74,6 +76,8 @@ def fcl_objects(world: World) -> list[fcl.CollisionObject]:
     Meshes are the loaded triangles (degenerate and duplicate faces dropped at loading) with
     their holes capped (degenerate caps dropped): FCL misjudges zero-area triangles.
     """
+    import fcl
+
     if world._fcl is None:
         objs = []
         for mesh in world._meshes:
@@ -103,6 +107,8 @@ def fcl_objects(world: World) -> list[fcl.CollisionObject]:
 
 def sweep(world: World, a: F64, b: F64) -> fcl.CollisionObject:
     """The tool swept along ``a -> b`` as one FCL object."""
+    import fcl
+
     d = b - a
     length = float(np.linalg.norm(d))
     mid = (a + b) / 2
@@ -118,6 +124,8 @@ def sweep(world: World, a: F64, b: F64) -> fcl.CollisionObject:
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
                         for sz in (-1, 1)]) * h
     pts = np.concatenate([corners + a - mid, corners + b - mid])
+    from scipy.spatial import ConvexHull
+
     hull = ConvexHull(pts)
     verts = pts[hull.vertices]
     remap = -np.ones(len(pts), np.int64)
@@ -136,6 +144,8 @@ def sweep(world: World, a: F64, b: F64) -> fcl.CollisionObject:
 
 def fcl_collides(world: World, tool: fcl.CollisionObject) -> bool:
     """FCL's verdict: the swept tool touches some obstacle's surface."""
+    import fcl
+
     return any(fcl.collide(tool, obj, fcl.CollisionRequest(), fcl.CollisionResult())
                for obj in fcl_objects(world))
 

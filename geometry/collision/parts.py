@@ -17,7 +17,6 @@ from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
 from antpath.geometry._threads import threads_for
@@ -104,6 +103,8 @@ class _Markers:
     def __init__(self, centres: F64, tool_kind: str, size: F64, tol: float) -> None:
         self.cap = np.inf
         self.c = centres
+        from scipy.spatial import cKDTree  # imported with the first point obstacles
+
         self.tree = cKDTree(centres)
         self.box = tool_kind == "box"
         self.h = size if self.box else np.zeros(3)
