@@ -64,7 +64,7 @@ def order_text(order: Sequence[int], *, closed: bool = False) -> str:
     return "->".join(str(n) for n in nums)
 
 
-def pitch_as_given(pitch: Sequence[float], doc: Mapping[str, Any]) -> list[float]:
+def pitch_as_given(pitch: Iterable[float], doc: Mapping[str, Any]) -> list[float]:
     """The cell sizes for people: the ``pitch`` the scene document gave, where the grid has it.
 
     The grid's pitch is ``extent / cells``, which rounds: a typed ``0.025`` comes back as

@@ -15,6 +15,7 @@ from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import (
     add_request_arguments,
     add_scheduler_argument,
+    blame_points,
     parse_params,
     targets_from_args,
     whole_number,
@@ -102,12 +103,13 @@ def run(args: argparse.Namespace) -> int:
     out = check_folder(args.out, "--out")
     scene = load_scene_file(scene_path)
     grid = build_grid(scene)
-    validate_request(grid, spec.request)
     solvers = []
-    for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
-        for value in var.values:
-            solvers.append(validate_request(grid, spec.run_request(vi, value,
-                                                                   spec.base_seed)))
+    with blame_points(spec.request):
+        validate_request(grid, spec.request)
+        for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
+            for value in var.values:
+                solvers.append(validate_request(grid, spec.run_request(vi, value,
+                                                                       spec.base_seed)))
     if solvers and all(p.seed_optimum or p.exact for p in solvers):
         print(f"antpath sweep: warning: {measures_nothing(spec.request.preset, solvers)}",
               file=sys.stderr)

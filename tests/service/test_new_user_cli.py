@@ -209,6 +209,23 @@ def test_grid_files_are_written_whole(tmp_path, capsys) -> None:
     assert tree(tmp_path) == ["a", "a/g.npz", "a/g.txt", "scene.json"]
 
 
+def test_grid_shows_progress_on_a_terminal_for_a_large_build(tmp_path, capsys,
+                                                            monkeypatch) -> None:
+    import antpath.service.commands.grid as grid_cmd
+    import antpath.service.progress as progress
+
+    scene = str(scene_file(tmp_path, {**TINY, "cells": [4, 4, 4]}))
+    monkeypatch.setattr(progress, "want_progress", lambda quiet: not quiet)  # a terminal
+    monkeypatch.setattr(grid_cmd, "PROGRESS_CELLS", 10)  # 64 cells count as large here
+    code, _, err = run(capsys, "grid", scene)
+    assert code == 0 and "grid:" in err and "layer" in err, err
+    code, _, err = run(capsys, "grid", scene, "--quiet")
+    assert code == 0 and err == "", err
+    monkeypatch.setattr(grid_cmd, "PROGRESS_CELLS", 1000)  # a small build: no bar
+    code, _, err = run(capsys, "grid", scene)
+    assert code == 0 and err == "", err
+
+
 # ----------------------------------------------------------------------------- 9: refusals
 
 
