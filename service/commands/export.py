@@ -59,7 +59,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p._negative_number_matcher = _NEGATIVE_LIST  # type: ignore[attr-defined]
 
     def error(message: str) -> NoReturn:
-        print(f"antpath export: error: {message}", file=sys.stderr)
+        suggest = getattr(p, "_suggestion", None)  # the CLI parser's "did you mean"
+        hint = suggest(message) if suggest is not None else ""
+        print(f"antpath export: error: {message}{hint}", file=sys.stderr)
         raise SystemExit(2)
 
     p.error = error  # type: ignore[method-assign]

@@ -127,13 +127,17 @@ def test_a_folder_where_a_file_is_meant_is_one_line(in_tmp, capsys) -> None:
     ["plan", str(RS010N), "--waypoints", WAYPOINTS, "--seed", "1", "--json", *FAST],
     ["--help"], ["plan", "--help"]])
 def test_a_closed_pipe_ends_quietly(argv) -> None:
-    # head -c1 reads one byte and leaves: the writer meets a closed pipe
-    proc = subprocess.run(
-        f"{sys.executable} -m antpath.service.cli {' '.join(repr(a) for a in argv)} | head -c1",
-        shell=True, capture_output=True, text=True, cwd=ROOT, timeout=300,
-        executable="/bin/bash")
-    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
-    assert proc.stderr == "", proc.stderr
+    # the reader is gone before the command writes (as ``| head -3`` once it has its lines)
+    proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli", *argv], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read()
+    code = proc.wait(timeout=300)
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
+    # 141 = 128 + SIGPIPE, the shell's code for a writer whose reader left; argparse's help
+    # swallows the error itself and ends with 0
+    assert err == "" and code == (0 if "--help" in argv else 141), (code, err)
 
 
 def test_planner_record_to_an_uncreatable_path_is_an_antpath_error(tmp_path) -> None:
@@ -271,6 +275,7 @@ def test_a_point_request_blames_points(capsys) -> None:
     (["plan", str(RS010N), "--points", "1,2", "--mode", "atuo"], "'auto'"),
     (["plna", "x"], "'plan'"),
     (["grid", str(RS010N), "--jsn"], "--json"),
+    (["export", "plan.json", "--fromat", "urscript"], "--format"),
 ])
 def test_a_typo_gets_a_suggestion(argv, hint, capsys) -> None:
     code, out, err = run(capsys, *argv)
