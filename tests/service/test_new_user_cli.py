@@ -370,21 +370,38 @@ def test_serve_logs_the_workbench_url(tmp_path) -> None:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
+    import queue
+    import threading
+
     proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli", "serve", "--port",
                              str(port), "--data", str(tmp_path / "data"), "--workers", "1"],
-                            stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
                             cwd=ROOT)
-    lines = []
-    try:
+    lines: queue.Queue[str] = queue.Queue()
+
+    def read() -> None:
         assert proc.stderr is not None
         for line in proc.stderr:
-            lines.append(line)
-            if "workbench" in line or "Traceback" in line or len(lines) > 40:
+            lines.put(line)
+
+    threading.Thread(target=read, daemon=True).start()
+    seen: list[str] = []
+    try:
+        # the server's log until a few lines after it listens (or two minutes, whichever first)
+        after = None
+        while after is None or len(seen) < after + 3:
+            try:
+                seen.append(lines.get(timeout=120 if after is None else 5))
+            except queue.Empty:
+                break
+            if after is None and ("Uvicorn running" in seen[-1] or "Traceback" in seen[-1]):
+                after = len(seen)
+            if "workbench" in seen[-1]:
                 break
     finally:
         proc.terminate()
         proc.wait(timeout=60)
-    assert any(f"http://127.0.0.1:{port}/" in ln and "workbench" in ln for ln in lines), lines
+    assert any(f"http://127.0.0.1:{port}/" in ln and "workbench" in ln for ln in seen), seen
 
 
 def test_workbench_url_for_people() -> None:
