@@ -21,14 +21,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from antpath.aco.errors import ACOError
-from antpath.aco.params import PARAMETERS
+from antpath.aco.params import PARAMETER_BY_NAME
 from antpath.service.errors import UserError
 from antpath.service.request import PlanRequest
 
 if TYPE_CHECKING:  # the executor (Dask) and the planner are imported where they run
     from antpath.service.executor import Executor
-
-PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
 
 __all__ = [
     "PAPER_REQUEST",
@@ -90,8 +88,8 @@ def parse_vary(text: str) -> Variation:
         raise UserError(f"{text!r} is not NAME=V1,V2,...", field="--vary")
     names = tuple(parts[:-1])
     for name in names:
-        if name not in PARAM_NAMES:
-            raise UserError(f"unknown parameter {name!r}; one of {', '.join(PARAM_NAMES)}",
+        if name not in PARAMETER_BY_NAME:
+            raise UserError(f"unknown parameter {name!r}; one of {', '.join(PARAMETER_BY_NAME)}",
                             field="--vary")
     if len(set(names)) != len(names):
         raise UserError(f"{text!r} names a parameter twice", field="--vary")

@@ -32,9 +32,6 @@ from antpath.service.request import PlanRequest
 if TYPE_CHECKING:
     from antpath.service.progress import ProgressBar
 
-#: The solver parameters' names, in the table's order (``--param NAME=VALUE``).
-PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
-
 #: The API's limit on seeds (api_models.PlanIn), so the CLI refuses what the API refuses.
 SEED_MAX = 2**63 - 1
 
@@ -129,7 +126,7 @@ def parse_params(pairs: list[str], args: argparse.Namespace) -> dict[str, object
         key, _, value = pair.partition("=")
         spec = PARAMETER_BY_NAME.get(key)
         if spec is None:
-            raise UserError(f"unknown parameter {key!r}; one of {', '.join(PARAM_NAMES)}",
+            raise UserError(f"unknown parameter {key!r}; one of {', '.join(PARAMETER_BY_NAME)}",
                             field="--param")
         params[key] = _cli_value(spec, value)
     for spec in PARAMETERS:
@@ -188,8 +185,8 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
                    help="random seed, 0 or more; the same seed gives the same path bit for "
                         "bit (default: a fresh one, reported)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help=f"override one solver parameter, repeatable ({', '.join(PARAM_NAMES)};"
-                        " see docs/algorithm.md)")
+                   help="override one solver parameter, repeatable "
+                        f"({', '.join(PARAMETER_BY_NAME)}; see docs/algorithm.md)")
     add_param_flags(p)
 
 

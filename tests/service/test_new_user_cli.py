@@ -345,6 +345,21 @@ def test_pitch_for_people_is_what_the_user_typed() -> None:
     assert pitch_as_given([0.0333, 0.025, 0.025], {"pitch": 0.025}) == [0.0333, 0.025, 0.025]
 
 
+def test_the_api_returns_the_pitch_as_typed(tmp_path) -> None:
+    from fastapi.testclient import TestClient
+
+    from antpath.service.app import create_app
+
+    # 1.4 / 28 = 0.049999999999999996 in float64: the y axis of a pitch typed as 0.05
+    doc = {"workspace": {"min": [0.3, -0.7, 0.0], "max": [1.3, 0.7, 1.0]}, "pitch": 0.05,
+           "tool": {"sphere": 0.03}}
+    with TestClient(create_app(tmp_path / "data", workers=1)) as client:
+        r = client.post("/scenes", json=doc)
+        assert r.status_code == 201, r.text
+        assert r.json()["pitch"] == [0.05, 0.05, 0.05]
+        assert '"pitch":[0.05,0.05,0.05]' in r.text.replace(" ", "")
+
+
 # ----------------------------------------------------------------------------- 12: reprs
 
 
