@@ -448,8 +448,8 @@ class VerifyReport:
     differences: list[str]
     grid_hash_recorded: str
     grid_hash_replayed: str
-    recorded: dict[str, Any] | None
-    replayed: dict[str, Any] | None
+    recorded: Mapping[str, Any] | None
+    replayed: Mapping[str, Any] | None
     error: str | None = None
     seconds: float = 0.0
 

@@ -18,13 +18,15 @@ import statistics
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from antpath.aco.errors import ACOError
+from antpath.aco.params import PARAMETER_BY_NAME
 from antpath.request import PlanRequest
 from antpath.service.errors import UserError
-from antpath.service.executor import Executor, LocalExecutor, Lost, map_tasks
-from antpath.service.planning import PARAM_NAMES, plan_report
+
+if TYPE_CHECKING:  # the executor (Dask) and the planner are imported where they run
+    from antpath.service.executor import Executor
 
 __all__ = [
     "PAPER_REQUEST",
@@ -86,8 +88,8 @@ def parse_vary(text: str) -> Variation:
         raise UserError(f"{text!r} is not NAME=V1,V2,...", field="--vary")
     names = tuple(parts[:-1])
     for name in names:
-        if name not in PARAM_NAMES:
-            raise UserError(f"unknown parameter {name!r}; one of {', '.join(PARAM_NAMES)}",
+        if name not in PARAMETER_BY_NAME:
+            raise UserError(f"unknown parameter {name!r}; one of {', '.join(PARAMETER_BY_NAME)}",
                             field="--vary")
     if len(set(names)) != len(names):
         raise UserError(f"{text!r} names a parameter twice", field="--vary")
@@ -166,6 +168,7 @@ class SweepResult:
 def _run_one(payload: tuple[Any, Any], spec: SweepSpec,
              task: tuple[int, int, float, int]) -> RunOutcome:
     """One run on a worker; ``payload`` (scene, grid) reaches each worker once, by hash."""
+    from antpath.service.planning import plan_report
     from antpath.service.worker import scene_world
 
     scene, grid, world = scene_world(*payload)
@@ -205,6 +208,8 @@ def run_sweep(spec: SweepSpec, scene: Any, grid: Any, *, workers: int | None = N
     ``on_done`` is called as each run finishes (progress bars). A run whose worker kept
     dying (see :func:`service.executor.map_tasks`) is a failed run with that error.
     """
+    from antpath.service.executor import LocalExecutor, Lost, map_tasks
+
     tasks = spec.tasks()
     outcomes: list[RunOutcome | None] = [None] * len(tasks)
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))

@@ -18,16 +18,11 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
-from tqdm import tqdm
-
-from antpath.geometry.collision import World
-from antpath.geometry.grid import build_grid
 from antpath.request import PlanRequest
+from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import write_waypoints_txt
-from antpath.service.planning import plan_report
-from antpath.service.progress import ProgressBar, want_progress
+from antpath.service.formats import order_text
 from antpath.service.resources import data_dir
-from antpath.service.scenefile import load_scene_file
 
 EXAMPLES = data_dir("examples")
 
@@ -91,6 +86,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from antpath.service.progress import want_progress
+
+    check_folder(args.out, "--out")
     run_demo(Path(args.out), quick=args.quick, plots=not args.no_plots,
              progress=want_progress(args.quiet))
     return 0
@@ -103,10 +101,18 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
 
     Also writes ``out/summary.json`` with the same records.
     """
+    from tqdm import tqdm
+
+    from antpath.geometry.collision import World
+    from antpath.geometry.grid import build_grid
+    from antpath.service.planning import plan_report
+    from antpath.service.progress import ProgressBar
+    from antpath.service.scenefile import load_scene_file
+
     stdout = stdout if stdout is not None else sys.stdout
     t_start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    scenes: dict[str, tuple[Any, Any, World, float]] = {}
+    scenes: dict[str, tuple[Any, Any, Any, float]] = {}
     records: list[dict[str, Any]] = []
     steps = len({r.scene for r in runs}) + len(runs) + (len(runs) if plots else 0)
     outer = tqdm(total=steps, desc="demo", unit="step", disable=not progress, file=sys.stderr,
@@ -193,7 +199,7 @@ def print_table(records: list[dict[str, Any]], stdout: TextIO) -> None:
         gap = result["grid_length"] / opt - 1 if opt > 0 else 0.0
         extra = ""
         if result.get("mode") == "auto":
-            order = "->".join(str(int(i) + 1) for i in result["order"])
+            order = order_text(result["order"], closed=bool(result.get("closed")))
             extra = f"  order {order}"
             if result.get("optimal_order_length") is not None:
                 extra += f" (Held-Karp {result['optimal_order_length']:.4g})"

@@ -3,25 +3,29 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from antpath.aco.errors import ParameterError
 from antpath.aco.params import PARAMETER_BY_NAME, PARAMETERS, ParamSpec
-from antpath.geometry.collision import World
-from antpath.geometry.grid import build_grid
+from antpath.geometry.errors import AntpathError
 from antpath.request import PlanRequest, request_fields
+from antpath.service.commands.outputs import check_folder, written
 from antpath.service.errors import UserError
 from antpath.service.formats import clearance as fmt_clearance
 from antpath.service.formats import length as fmt_length
 from antpath.service.formats import order_text, waypoint_lines, waypoint_number
-from antpath.service.planning import PARAM_NAMES, plan_report, validate_request
-from antpath.service.progress import ProgressBar, want_progress
-from antpath.service.scenefile import load_scene_file
+
+if TYPE_CHECKING:
+    from antpath.report import PlanDoc
+    from antpath.service.progress import ProgressBar
+
 
 
 def whole_number(lo: int, hi: int) -> Callable[[str], int]:
@@ -114,7 +118,7 @@ def parse_params(pairs: list[str], args: argparse.Namespace) -> dict[str, object
         key, _, value = pair.partition("=")
         spec = PARAMETER_BY_NAME.get(key)
         if spec is None:
-            raise UserError(f"unknown parameter {key!r}; one of {', '.join(PARAM_NAMES)}",
+            raise UserError(f"unknown parameter {key!r}; one of {', '.join(PARAMETER_BY_NAME)}",
                             field="--param")
         params[key] = _cli_value(spec, value)
     for spec in PARAMETERS:
@@ -143,6 +147,7 @@ _CLI_HELP = {
     "waypoints": ', separated by \';\'; a leading minus works: --waypoints '
                  '"-0.3,-0.3,0.1;0.5,0.2,0.3"',
     "points": ", e.g. 1,50,5,25",
+    "end": "; manual mode always ends at the last waypoint, so --end fixed there is refused",
 }
 _METAVAR = {"waypoints": '"X,Y,Z;X,Y,Z;..."', "points": "N,N,..."}
 
@@ -169,21 +174,70 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
         else:  # waypoints, points: parsed by parse_waypoints / parse_points
             p.add_argument(f.cli, metavar=_METAVAR[f.name], help=text)
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help=f"override one solver parameter, repeatable ({', '.join(PARAM_NAMES)};"
-                        " see docs/algorithm.md)")
+                   help="override one solver parameter, repeatable "
+                        f"({', '.join(PARAMETER_BY_NAME)}; see docs/algorithm.md)")
     add_param_flags(p)
+
+
+def check_targets(targets: tuple, flag: str, *, mode: str) -> None:
+    """The CLI's checks of the targets before a scene is read (one line naming ``flag``).
+
+    At least two; no leg from a target to itself: in manual mode no target twice in a
+    row, in auto mode (which may visit them in any order) no target twice.
+    """
+    if len(targets) < 2:
+        raise UserError(f"at least two waypoints are needed, got {len(targets)}", field=flag)
+    seen: dict[object, int] = {}
+    for i, t in enumerate(targets):
+        if mode == "manual":
+            j = i - 1 if i and targets[i - 1] == t else None
+        else:
+            j = seen.get(t)
+        if j is not None:
+            what = f"point {t}" if flag == "--points" else "the same coordinates"
+            raise UserError(f"waypoints {j + 1} and {i + 1} are both {what}: a leg from a "
+                            "point to itself", field=flag)
+        seen.setdefault(t, i)
+
+
+def targets_from_args(args: argparse.Namespace
+                      ) -> tuple[tuple[tuple[float, float, float], ...] | None,
+                                 tuple[int, ...] | None]:
+    """``(waypoints, points)`` of ``--waypoints`` / ``--points``, one of them ``None``;
+    checked with the mode and end (one line naming the option at fault)."""
+    if (args.waypoints is None) == (args.points is None):
+        raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    if args.mode == "manual" and args.end == "fixed":
+        raise UserError("only --mode auto reorders the waypoints; manual mode always ends at "
+                        "the last waypoint given: add --mode auto, or drop --end",
+                        field="--end")
+    waypoints = parse_waypoints(args.waypoints) if args.waypoints is not None else None
+    points = parse_points(args.points) if args.points is not None else None
+    if points is not None:
+        check_targets(points, "--points", mode=args.mode)
+    else:
+        check_targets(waypoints or (), "--waypoints", mode=args.mode)
+    return waypoints, points
+
+
+@contextlib.contextmanager
+def blame_points(request: PlanRequest) -> Iterator[None]:
+    """A waypoint error of a request given by ``--points`` names ``--points``."""
+    try:
+        yield
+    except AntpathError as exc:
+        if request.points is not None and (exc.field or "").startswith("waypoints"):
+            raise UserError(exc.message, field="--points") from None
+        raise
 
 
 def request_from_args(args: argparse.Namespace) -> PlanRequest:
     """The seeded request of the parsed arguments (every request field by its name)."""
-    if (args.waypoints is None) == (args.points is None):
-        raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    waypoints, points = targets_from_args(args)
     values = {f.name: getattr(args, f.name) for f in request_fields()
               if f.cli is not None and f.kind not in ("waypoints", "points")}
-    return PlanRequest(
-        waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
-        points=parse_points(args.points) if args.points is not None else None,
-        params=parse_params(args.param, args), **values).with_seed()
+    return PlanRequest(waypoints=waypoints, points=points,
+                       params=parse_params(args.param, args), **values).with_seed()
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -202,7 +256,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "the table")
     p.add_argument("--out", metavar="DIR",
                    help="write waypoints.txt (fixed 9 decimals) and the run's recording "
-                        "run-<time>-<scene>-<seed>.mcap into DIR")
+                        "run-<time>-<scene>-<seed>.mcap into DIR (<scene>: the first 8 hex "
+                        "digits of the scene's content hash)")
     p.add_argument("--record", metavar="DIR",
                    help="write only the run's recording (.mcap) into DIR (default: no "
                         "recording, unless --out)")
@@ -216,9 +271,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def write_waypoints_txt(path: Path, waypoints: list[list[float]]) -> None:
-    """``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md)."""
-    with open(path, "w", encoding="ascii") as f:
+def write_waypoints_txt(path: Path, waypoints: list[list[float]], *,
+                        flag: str = "--out") -> None:
+    """``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md);
+    written whole (a ``.part`` file renamed into place) or not at all."""
+    with written(path, flag, encoding="ascii") as f:
         f.write(waypoint_lines(waypoints))
 
 
@@ -228,14 +285,23 @@ def run_name(doc_hash: str, seed: int) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from antpath.geometry.collision import World
+    from antpath.geometry.grid import build_grid
+    from antpath.service.planning import plan_report, validate_request
+    from antpath.service.progress import ProgressBar, want_progress
+    from antpath.service.scenefile import load_scene_file
+
     request = request_from_args(args)
+    # every target is checked before the scene is read: a refused input writes nothing
+    out = check_folder(args.out, "--out") if args.out else None
+    record_dir = check_folder(args.record, "--record") if args.record else out
+    plot_dir = check_folder(args.plot, "--plot") if args.plot else None
     scene = load_scene_file(args.scene,
                             max_memory=args.max_memory)
     world = World(scene)  # one collision world for the grid, the smoothing and the check
     grid = build_grid(scene, world=world)
-    checked = validate_request(grid, request)
-    out = Path(args.out) if args.out else None
-    record_dir = Path(args.record) if args.record else out
+    with blame_points(request):
+        checked = validate_request(grid, request)
     bar = ProgressBar(enabled=want_progress(args.quiet))
     assert request.seed is not None
     if record_dir is None:
@@ -245,28 +311,18 @@ def run(args: argparse.Namespace) -> int:
         finally:
             bar.close()
     else:
-        record_dir.mkdir(parents=True, exist_ok=True)
-        mcap_path = record_dir / run_name(scene.content_hash, request.seed)
-        tmp = mcap_path.with_suffix(".mcap.part")
-        try:
-            with open(tmp, "wb") as f:
-                result = plan_report(scene, grid, request, record=f, observer=bar, world=world,
-                                     checked=checked).to_doc()
-            tmp.replace(mcap_path)
-        except BaseException:
-            bar.close()
-            if tmp.exists():
-                tmp.replace(mcap_path.with_suffix(".failed.mcap"))
-            raise
-        bar.close()
-        result["recording"] = str(mcap_path)
+        result = _recorded_plan(scene, grid, request, checked, world, bar, record_dir,
+                                "--record" if args.record else "--out")
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
         write_waypoints_txt(out / "waypoints.txt", result["waypoints"])
-    if args.plot:
+    if plot_dir is not None:
         from antpath.service import plots
 
-        plots.plot_result(scene, grid, result, Path(args.plot), world=world)
+        try:
+            plots.plot_result(scene, grid, result, plot_dir, world=world)
+        except OSError as exc:
+            raise UserError(f"cannot write the pictures into {plot_dir}: "
+                            f"{exc.strerror or exc}", field="--plot") from None
     if args.json:
         json.dump(result, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
@@ -275,7 +331,40 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_summary(result: dict) -> None:
+def _recorded_plan(scene: Any, grid: Any, request: PlanRequest, checked: Any, world: Any,
+                   bar: ProgressBar, record_dir: Path, flag: str) -> PlanDoc:
+    """Plan with a recording in ``record_dir``: ``run-*.mcap`` when complete, ``*.failed.mcap``
+    when the plan failed after it started."""
+    from antpath.service.planning import plan_report
+
+    assert request.seed is not None
+    try:
+        record_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create the folder {record_dir}: {exc.strerror or exc}",
+                        field=flag) from None
+    mcap_path = record_dir / run_name(scene.content_hash, request.seed)
+    tmp = mcap_path.with_suffix(".mcap.part")
+    try:
+        try:
+            f = open(tmp, "wb")
+        except OSError as exc:
+            raise UserError(f"cannot write {tmp}: {exc.strerror or exc}", field=flag) from None
+        with f:
+            result = plan_report(scene, grid, request, record=f, observer=bar, world=world,
+                                 checked=checked).to_doc()
+        tmp.replace(mcap_path)
+    except BaseException:
+        bar.close()
+        if tmp.exists():
+            tmp.replace(mcap_path.with_suffix(".failed.mcap"))
+        raise
+    bar.close()
+    result["recording"] = str(mcap_path)
+    return result
+
+
+def print_summary(result: Mapping[str, Any]) -> None:
     """The table for people: waypoints numbered from 1, points (#) as in the paper."""
     print(f"{'leg':>8} {'length':>10} {'grid':>10} {'optimum':>10} {'gap':>8}")
     for leg in result["legs"]:

@@ -8,25 +8,20 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
-from tqdm import tqdm
-
-from antpath.geometry.grid import build_grid
 from antpath.request import PlanRequest
 from antpath.service.commands.demo import EXAMPLES
+from antpath.service.commands.outputs import check_folder
 from antpath.service.commands.plan import (
     add_request_arguments,
     add_scheduler_argument,
+    blame_points,
     parse_params,
-    parse_points,
-    parse_waypoints,
+    targets_from_args,
     whole_number,
 )
 from antpath.service.errors import UserError
-from antpath.service.executor import open_executor
-from antpath.service.planning import validate_request
-from antpath.service.progress import want_progress
-from antpath.service.scenefile import load_scene_file
 from antpath.service.sweep import (
     PAPER_VALUES,
     SweepSpec,
@@ -82,11 +77,9 @@ def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
         return EXAMPLES / "paper75.json", spec
     if not args.scene:
         raise UserError("give a scene file (or --paper)", field="scene")
-    if (args.waypoints is None) == (args.points is None):
-        raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
+    waypoints, points = targets_from_args(args)
     request = PlanRequest(
-        waypoints=parse_waypoints(args.waypoints) if args.waypoints is not None else None,
-        points=parse_points(args.points) if args.points is not None else None,
+        waypoints=waypoints, points=points,
         mode=args.mode, end=args.end, closed=args.closed, preset=args.preset,
         smooth=args.smooth if args.smooth is not None else False, seed=base_seed,
         params=parse_params(args.param, args), smoothing=args.smoothing,
@@ -96,16 +89,30 @@ def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from antpath.geometry.grid import build_grid
+    from antpath.service.executor import open_executor
+    from antpath.service.planning import validate_request
+    from antpath.service.progress import want_progress
+    from antpath.service.scenefile import load_scene_file
+
     scene_path, spec = spec_from_args(args)
     if args.workers is not None and args.workers < 1:
         raise UserError("need at least one worker", field="--workers")
+    out = check_folder(args.out, "--out")
     scene = load_scene_file(scene_path)
     grid = build_grid(scene)
-    validate_request(grid, spec.request)
-    for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
-        for value in var.values:
-            validate_request(grid, spec.run_request(vi, value, spec.base_seed))
-    out = Path(args.out)
+    solvers = []
+    with blame_points(spec.request):
+        validate_request(grid, spec.request)
+        for vi, var in enumerate(spec.variations):   # every value must be a valid parameter
+            for value in var.values:
+                solvers.append(validate_request(grid, spec.run_request(
+                    vi, value, spec.base_seed)).params)
+    if solvers and all(p.seed_optimum or p.exact for p in solvers):
+        print(f"antpath sweep: warning: {measures_nothing(spec.request.preset, solvers)}",
+              file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)
     n = len(spec.tasks())
     executor = open_executor(args.scheduler) if args.scheduler else None
@@ -130,6 +137,15 @@ def run(args: argparse.Namespace) -> int:
     print_summary(summary)
     print(f"\n{n} runs in {seconds:.1f} s; wrote {', '.join(str(f) for f in files)}")
     return 0
+
+
+def measures_nothing(preset: str, solvers: list[Any]) -> str:
+    """Why a sweep whose every run starts from (or is) the exact optimum measures nothing."""
+    why = ("skips the ants (exact)" if all(p.exact for p in solvers) else
+           "seeds the ants with the exact optimum (seed_optimum)")
+    return (f"preset {preset} {why}, so every run reaches the optimum whatever the varied "
+            "values: the sweep measures nothing; use --preset paper (as docs/sweep.md does) "
+            "or --seed-optimum false")
 
 
 def _pct(x: float | None, width: int, digits: int) -> str:
