@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml constraints.txt
 	@echo "antpath: [2/3] installing antpath and its locked dependencies (about a minute on a fresh machine)"
 	$(BIN)/python -m pip install --progress-bar on -c constraints.txt -e '.[dev]'
 	@echo "antpath: [3/3] compiling the numba kernels once (about 30 s; cached afterwards)"
-	$(BIN)/python -m antpath.service.warmup
+	$(BIN)/python -m antpath.service.execution.warmup
 	touch $(STAMP)
 
 # Foxglove's TypeScript MCAP reader and schemas (bench/mcap_js_check.py, pinned by the lock).
@@ -68,7 +68,7 @@ bench: $(STAMP)
 	$(BIN)/python -m bench
 
 openapi: $(STAMP)
-	$(BIN)/python -m antpath.service.openapi_dump > openapi/openapi.json
+	$(BIN)/python -m antpath.service.server.openapi_dump > openapi/openapi.json
 
 # Refresh the vendored three.js (service/web/vendor/three) from the pinned npm package
 # (service/web/package.json + package-lock.json); needs npm and the npm registry, nothing else.

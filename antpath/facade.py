@@ -34,7 +34,7 @@ def example(name: str) -> Path:
     >>> antpath.example("rs010n").name
     'rs010n.json'
     """
-    from antpath.service.resources import data_dir
+    from antpath.service.storage.resources import data_dir
 
     examples = data_dir("examples")
     path = examples / f"{name}.json"
@@ -78,14 +78,14 @@ def load_scene(source: str | Path | Mapping[str, Any], *, base_dir: str | Path |
     >>> scene.cells
     (10, 10, 10)
     """
-    from antpath.service.scenefile import file_mesh_loader, load_scene_file
+    from antpath.service.storage.scenefile import file_mesh_loader, load_scene_file
 
     if isinstance(source, Mapping):
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         return parse_scene(source, load_mesh=file_mesh_loader(base), max_cells=max_cells,
                            max_memory=max_memory)
     if base_dir is not None:
-        from antpath.service.scenefile import read_document
+        from antpath.service.storage.scenefile import read_document
 
         doc = read_document(Path(source))
         return parse_scene(doc, load_mesh=file_mesh_loader(Path(base_dir)), max_cells=max_cells,
@@ -163,7 +163,7 @@ class Planner:
         AntpathError
             Bad input; ``field`` names the culprit (an unknown keyword too).
         """
-        from antpath.service.planning import plan_report, validate_request
+        from antpath.service.execution.planning import plan_report, validate_request
 
         request = self.request(waypoints, **options)
         checked = validate_request(self.grid, request)  # before a recording file is opened

@@ -5,7 +5,7 @@ and the facade all get one. ``to_doc()`` is its one serialisation, typed as the
 :class:`PlanDoc` ``TypedDict``: the CLI prints it (``--json``), the API stores and returns it
 as a plan's ``result``, the recorder writes it. The OpenAPI schema of that object
 (``PlanResultOut``) is generated from :class:`PlanDoc` itself
-(:mod:`antpath.service.api_models`), so the spec and the documents cannot drift apart. The
+(:mod:`antpath.service.server.models`), so the spec and the documents cannot drift apart. The
 field names and numbering are a contract (docs/api.md): waypoint indices are 0-based,
 movement point numbers 1-based (the paper's).
 """
@@ -162,7 +162,7 @@ class PlanReport:
 
     def __repr__(self) -> str:
         """One line for people: order, length, gap to the grid optimum, clearance, seconds."""
-        from antpath.service.formats import clearance, length, order_text
+        from antpath.service.artifacts.text import clearance, length, order_text
 
         result = self.result
         optimum = sum(float(leg.optimum) for leg in result.legs)

@@ -1,12 +1,12 @@
 """The plan request, declared once: :class:`PlanRequest` and its field table.
 
 Every field of a plan request is declared here, once, with its type, default and the one
-sentence that explains it. The API's ``PlanIn`` model (:mod:`antpath.service.api_models`),
+sentence that explains it. The API's ``PlanIn`` model (:mod:`antpath.service.server.models`),
 the CLI's arguments (``antpath plan``, ``antpath sweep``) and the keywords of
 :meth:`antpath.Planner.plan` are generated from :func:`request_fields`; the choices come from
 :mod:`antpath.aco.problem` (``MODES``, ``ENDS``, the presets and smoothings). Nothing here is
-validated against a grid: :func:`antpath.service.planning.validate_request` does that, once,
-into the :class:`antpath.aco.ValidatedPlan` that the solver trusts.
+validated against a grid: :func:`antpath.service.execution.planning.validate_request` does
+that, once, into the :class:`antpath.aco.ValidatedPlan` that the solver trusts.
 
 The fields fall in OMPL's three groups: the *problem* (targets, mode, end, closed), the
 *solver* settings (preset, params, smooth, smoothing, taut_budget) and the *run* (seed; the

@@ -100,7 +100,7 @@ class Server:
         self.data = Path(data)
         self.port = port or free_port()
         self.url = f"http://127.0.0.1:{self.port}"
-        args = [sys.executable, "-m", "antpath.service.cli", "serve", "--host", "127.0.0.1",
+        args = [sys.executable, "-m", "antpath.service.cli.main", "serve", "--host", "127.0.0.1",
                 "--port", str(self.port), "--data", str(self.data), "--workers", str(workers),
                 "--log-level", "warning"]
         if max_upload is not None:

@@ -121,7 +121,7 @@ def _query(name: str) -> tuple[Any, Any, np.ndarray, np.ndarray, str, float | No
 def _antpath_runs(scene: Any, grid: Any, world: Any, a: np.ndarray, b: np.ndarray,
                   seeds: int, **opts: Any) -> list[dict[str, Any]]:
     from antpath.request import PlanRequest
-    from antpath.service.planning import plan_report
+    from antpath.service.execution.planning import plan_report
 
     req = PlanRequest(waypoints=(tuple(map(float, a)), tuple(map(float, b))), preset="default",
                       **opts)

@@ -33,14 +33,14 @@ EXAMPLES = ROOT / "service" / "examples"
 
 
 def _warm(ex: Any) -> None:
-    from antpath.service.executor import LocalExecutor
-    from antpath.service.worker import warm_up
+    from antpath.service.execution.executor import LocalExecutor
+    from antpath.service.execution.worker import warm_up
 
     ex.run_on_workers(warm_up, None, 0.3 if isinstance(ex, LocalExecutor) else 0.0)
 
 
 def _dask(n: int) -> tuple[Any, float]:
-    from antpath.service.executor import DaskExecutor
+    from antpath.service.execution.executor import DaskExecutor
 
     t = time.perf_counter()
     ex = DaskExecutor(f"local:{n}")
@@ -50,8 +50,8 @@ def _dask(n: int) -> tuple[Any, float]:
 
 def sweep_times(seeds: int) -> dict[str, Any]:
     from antpath.geometry.grid import build_grid
-    from antpath.service.scenefile import load_scene_file
-    from antpath.service.sweep import paper_spec, run_sweep
+    from antpath.service.execution.sweep import paper_spec, run_sweep
+    from antpath.service.storage.scenefile import load_scene_file
 
     scene = load_scene_file(EXAMPLES / "paper75.json")
     grid = build_grid(scene)
@@ -76,7 +76,7 @@ def _jobs_file(d: Path, n: int) -> Path:
     import numpy as np
 
     from antpath.geometry.grid import build_grid
-    from antpath.service.scenefile import load_scene_file
+    from antpath.service.storage.scenefile import load_scene_file
 
     (d / "paper75.json").write_text((EXAMPLES / "paper75.json").read_text())
     free = [int(p) + 1 for p in np.flatnonzero(build_grid(
@@ -91,8 +91,8 @@ def _jobs_file(d: Path, n: int) -> Path:
 
 
 def batch_times(n_jobs: int) -> dict[str, Any]:
-    from antpath.service.batch import run_batch
-    from antpath.service.executor import LocalExecutor
+    from antpath.service.execution.batch import run_batch
+    from antpath.service.execution.executor import LocalExecutor
 
     out: dict[str, Any] = {"jobs": n_jobs}
     with tempfile.TemporaryDirectory(prefix="antpath-bench-scale-") as tmp:

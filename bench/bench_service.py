@@ -64,14 +64,14 @@ class InProcess:
         self.recorded()  # warm-up (numba)
 
     def recorded(self) -> float:
-        from antpath.service.planning import plan_report
+        from antpath.service.execution.planning import plan_report
 
         t = time.perf_counter()
         plan_report(self.scene, self.grid, self.req, record=io.BytesIO(), world=self.world)
         return time.perf_counter() - t
 
     def plain(self) -> float:
-        from antpath.service.planning import plan_report
+        from antpath.service.execution.planning import plan_report
 
         t = time.perf_counter()
         plan_report(self.scene, self.grid, self.req, world=self.world)

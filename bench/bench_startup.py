@@ -32,7 +32,8 @@ TINY_SCENE = {"workspace": {"min": [0, 0, 0], "max": [1, 1, 1]}, "cells": [2, 2,
 def _cli(*argv: str) -> list[str]:
     """The process the ``antpath`` console script runs (its entry point, nothing more)."""
     return [sys.executable, "-c",
-            f"import sys; from antpath.service.cli import main; sys.exit(main({list(argv)!r}))"]
+            "import sys; from antpath.service.cli.main import main; "
+            f"sys.exit(main({list(argv)!r}))"]
 
 
 def measure(cmd: list[str]) -> tuple[float, float, int]:

@@ -62,7 +62,7 @@ class Server:
         self.base = f"http://127.0.0.1:{self.port}"
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "antpath.service.cli", "serve", "--port", str(self.port),
+            [sys.executable, "-m", "antpath.service.cli.main", "serve", "--port", str(self.port),
              "--data", str(data), "--workers", "1", "--log-level", "warning"],
             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         deadline = time.monotonic() + 180

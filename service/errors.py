@@ -1,6 +1,6 @@
 """Errors of the service layer (files, requests, storage), under antpath's one root.
 
-The HTTP status of each lives in :mod:`antpath.service.problems`, nowhere else.
+The HTTP status of each lives in :mod:`antpath.service.server.problems`, nowhere else.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from antpath.report import PlanDoc
-from antpath.service.planning import plan_report
+from antpath.service.execution.planning import plan_report
 
 # Data the tests read, inside the repository (copied in with their licences): the paper's
 # worked examples as test vectors, and the Kawasaki CAD meshes.

@@ -12,7 +12,7 @@ import subprocess
 import tomllib
 from pathlib import Path
 
-from antpath.service import warmup
+from antpath.service.execution import warmup
 
 ROOT = Path(__file__).resolve().parents[1]
 

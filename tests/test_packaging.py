@@ -49,7 +49,7 @@ def test_wheel_has_one_top_level_package(dist: Path) -> None:
     top = {n.split("/", 1)[0] for n in names}
     assert {t for t in top if not t.endswith(".dist-info")} == {"antpath"}
     for required in ("antpath/__init__.py", "antpath/geometry/grid.py", "antpath/aco/planner.py",
-                     "antpath/service/cli.py", "antpath/service/examples/rs010n.json",
+                     "antpath/service/cli/main.py", "antpath/service/examples/rs010n.json",
                      "antpath/service/examples/meshes/WD002N_F502_Cart.stl",
                      "antpath/service/examples/meshes/LICENSE",
                      "antpath/service/web/index.html", "antpath/service/web/js/main.js",
@@ -115,7 +115,7 @@ def test_no_tracked_symlink_and_one_name_per_module() -> None:
                            capture_output=True, text=True).stdout.split()
     offenders = [f for f in files if bare.search((ROOT / f).read_text(encoding="utf-8"))]
     assert offenders == []
-    code = ("import sys, antpath.service.cli, antpath.facade, bench.bench_aco; "
+    code = ("import sys, antpath.service.cli.main, antpath.facade, bench.bench_aco; "
             "print([m for m in sys.modules if m.split('.')[0] in ('geometry', 'aco', 'service')])")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True,
                          capture_output=True, text=True).stdout.strip()

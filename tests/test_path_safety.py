@@ -42,7 +42,7 @@ from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
 from antpath.request import PlanRequest
-from antpath.service.planning import UnsafePathError, plan_report
+from antpath.service.execution.planning import UnsafePathError, plan_report
 from tests.helpers import KHI, plan_doc
 
 N_SCENES = int(os.environ.get("ANTPATH_SAFETY_SCENES", "200"))
@@ -530,7 +530,7 @@ def test_run_plan_fails_loudly_when_the_smoother_lies(lying_smoother: None) -> N
 
 def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
-    from antpath.service.cli import main
+    from antpath.service.cli.main import main
 
     scene_file = tmp_path / "wall.json"
     scene_file.write_text(json.dumps(WALL))
@@ -546,7 +546,7 @@ def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
     assert not (out / "waypoints.txt").exists()        # no path written
     failed = list(out.glob("*.failed.mcap"))
     assert len(failed) == 1 and not list(out.glob("*[0-9].mcap"))
-    from antpath.service.replay import read_run
+    from antpath.service.artifacts.replay import read_run
 
     run = read_run(failed[0])
     assert run.result is None and run.status == "error"
@@ -557,8 +557,8 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     from fastapi.testclient import TestClient
 
-    from antpath.service.app import create_app
-    from antpath.service.executor import LocalExecutor
+    from antpath.service.execution.executor import LocalExecutor
+    from antpath.service.server.app import create_app
 
     # run the pool's jobs in this process, so the monkeypatched World is the one they use
     monkeypatch.setattr(LocalExecutor, "submit", lambda self, fn, *a: _THREADS.submit(fn, *a))
@@ -574,7 +574,7 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
         assert "segment" in err["detail"] and "touches an obstacle" in err["detail"]
         assert c.get(f"/plans/{plan['id']}/waypoints.txt").status_code == 409
         # the recording exists and says why, with no result in it
-        from antpath.service.replay import read_run
+        from antpath.service.artifacts.replay import read_run
 
         run = read_run(c.get(f"/runs/{plan['id']}.mcap").content)
         assert run.result is None and "segment" in run.status_message
@@ -590,8 +590,8 @@ _THREADS = cf.ThreadPoolExecutor(2)
 
 def test_replay_verify_fails_loudly_when_the_smoother_lies(tmp_path: Path,
                                                            monkeypatch: pytest.MonkeyPatch) -> None:
-    from antpath.service.cli import main
-    from antpath.service.replay import read_run, verify_run
+    from antpath.service.artifacts.replay import read_run, verify_run
+    from antpath.service.cli.main import main
 
     scene = parse_scene(WALL)
     grid = build_grid(scene)
@@ -651,8 +651,8 @@ def test_oracle_flags_something() -> None:
 def test_replay_verify_catches_a_tampered_recorded_path() -> None:
     """A recording whose result was edited to cross the wall: ``verify_run`` re-plans from
     the file and reports the difference (plain ``read_run`` shows what was recorded)."""
-    from antpath.service.recording import mcap_bytes
-    from antpath.service.replay import read_run, verify_run
+    from antpath.service.artifacts.recording import mcap_bytes
+    from antpath.service.artifacts.replay import read_run, verify_run
 
     scene = parse_scene(WALL)
     grid = build_grid(scene)

@@ -84,7 +84,7 @@ def test_bad_margins_name_the_field(value, words):
 def test_the_api_takes_the_margin(tmp_path):
     from fastapi.testclient import TestClient
 
-    from antpath.service.app import create_app
+    from antpath.service.server.app import create_app
 
     with TestClient(create_app(tmp_path, workers=1)) as c:
         r0 = c.post("/scenes", json=WALL)

@@ -12,7 +12,7 @@ from antpath.geometry.budget import check_budget, grid_memory, parse_bytes
 from antpath.geometry.errors import GridLimitError
 from antpath.geometry.grid import build_grid, load_npz, save_npz, write_pre_txt
 from antpath.geometry.scene import parse_scene
-from antpath.service.recording import _strided, grid_stride
+from antpath.service.artifacts.recording import _strided, grid_stride
 
 FIELDS = ("points", "obs", "mov", "allowed", "S")
 

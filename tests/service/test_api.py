@@ -16,7 +16,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from antpath.geometry.grid import load_npz, read_pre_txt
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 from tests.helpers import KHI
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"

@@ -23,7 +23,7 @@ from httpx import Response
 from referencing import Registry, Resource
 from referencing.jsonschema import DRAFT202012
 
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 from tests.helpers import EXAMPLES, KHI, ROOT
 
 SPEC = json.loads((ROOT / "openapi" / "openapi.json").read_text())

@@ -12,8 +12,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from antpath.geometry.grid import build_grid
-from antpath.service.app import create_app
-from antpath.service.scenefile import load_scene_file
+from antpath.service.server.app import create_app
+from antpath.service.storage.scenefile import load_scene_file
 
 SCENE = {"workspace": {"min": [0, 0, 0], "max": [1.2, 1.2, 0.8]}, "cells": [12, 12, 8],
          "tool": {"sphere": 0.01}, "connectivity": "26",

@@ -14,8 +14,8 @@ import schemathesis
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import positive_data_acceptance
 
-from antpath.service.app import create_app
-from antpath.service.openapi_dump import dumps
+from antpath.service.server.app import create_app
+from antpath.service.server.openapi_dump import dumps
 
 SPEC = Path(__file__).resolve().parents[2] / "openapi" / "openapi.json"
 

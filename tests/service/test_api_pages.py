@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 
 DOCS_API = (Path(__file__).resolve().parents[2] / "docs" / "api.md").read_text()
 

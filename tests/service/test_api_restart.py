@@ -11,8 +11,8 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
-from antpath.service.store import TMP_PREFIX
+from antpath.service.server.app import create_app
+from antpath.service.storage.store import TMP_PREFIX
 from tests.helpers import KHI
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 PAPER75 = json.loads((EXAMPLES / "paper75.json").read_text())

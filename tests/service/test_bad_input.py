@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 from tests.service import corpus
 
 PROBLEM_KEYS = {"type", "title", "status", "detail"}

@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from antpath.geometry.grid import build_grid, load_npz, read_pre_txt
-from antpath.service.cli import main
-from antpath.service.scenefile import load_scene_file
+from antpath.service.cli.main import main
+from antpath.service.storage.scenefile import load_scene_file
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 RS010N = EXAMPLES / "rs010n.json"

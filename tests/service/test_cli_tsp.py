@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from antpath.aco.order import tsplib
-from antpath.service.cli import main
+from antpath.service.cli.main import main
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "tsplib"
 

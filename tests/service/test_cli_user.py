@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antpath.service.cli import build_parser, main
+from antpath.service.cli.main import build_parser, main
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 RS010N = EXAMPLES / "rs010n.json"
@@ -169,7 +169,7 @@ def test_record_and_out_write_where_asked(tmp_path, capsys) -> None:
 
 
 def test_formats_module() -> None:
-    from antpath.service.formats import coord, order_text, waypoint_lines
+    from antpath.service.artifacts.text import coord, order_text, waypoint_lines
 
     assert coord(-0.29000000000000004) == "-0.290000000"
     assert coord(-1e-12) == "0.000000000"

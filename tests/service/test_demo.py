@@ -7,8 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from antpath.service.cli import main
-from antpath.service.commands.demo import RUNS, run_demo
+from antpath.service.cli.commands.demo import RUNS, run_demo
+from antpath.service.cli.main import main
 
 
 @pytest.fixture(scope="module")

@@ -17,10 +17,10 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
-from antpath.service.executor import RETRIES
-from antpath.service.replay import read_run
-from antpath.service.store import TMP_PREFIX
+from antpath.service.artifacts.replay import read_run
+from antpath.service.execution.executor import RETRIES
+from antpath.service.server.app import create_app
+from antpath.service.storage.store import TMP_PREFIX
 from bench.bench_load import Server, format_report, run_load, tree_pids
 from tests.helpers import KHI
 from tests.service import corpus

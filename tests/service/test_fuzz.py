@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from antpath.geometry.errors import GeometryError
 from antpath.geometry.scene import MeshSource, Scene, load_mesh_bytes, parse_scene
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 from tests.service import corpus
 
 FUZZ = settings(derandomize=True, deadline=None, database=None,
@@ -293,7 +293,7 @@ def recording() -> bytes:
 
     from antpath.geometry.grid import build_grid
     from antpath.request import PlanRequest
-    from antpath.service.planning import plan_report
+    from antpath.service.execution.planning import plan_report
 
     scene = parse_scene({**corpus.W, "obstacles": [{"box": {"min": [1.2, 1.2, 1.2],
                                                             "max": [2.8, 2.8, 2.8]}}]})
@@ -309,8 +309,8 @@ def recording() -> bytes:
                      max_size=4), truncate=st.integers(0, 10**7) | st.none())
 def test_read_run_raises_only_user_errors(recording: bytes, cuts: list[tuple[int, int]],
                                           truncate: int | None) -> None:
+    from antpath.service.artifacts.replay import read_run
     from antpath.service.errors import UserError
-    from antpath.service.replay import read_run
 
     data = bytearray(recording)
     for at, value in cuts:

@@ -16,10 +16,10 @@ import trimesh
 
 from antpath.geometry.grid import build_grid
 from antpath.request import PlanRequest
-from antpath.service import recording
-from antpath.service.recording import PlanRecorder
-from antpath.service.replay import read_run
-from antpath.service.scenefile import load_scene_file
+from antpath.service.artifacts import recording
+from antpath.service.artifacts.recording import PlanRecorder
+from antpath.service.artifacts.replay import read_run
+from antpath.service.storage.scenefile import load_scene_file
 from bench import mcap_js_check
 from tests.helpers import plan_doc
 

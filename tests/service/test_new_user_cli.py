@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import antpath
-from antpath.service.cli import main
+from antpath.service.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "service" / "examples"
@@ -128,7 +128,7 @@ def test_a_folder_where_a_file_is_meant_is_one_line(in_tmp, capsys) -> None:
     ["--help"], ["plan", "--help"]])
 def test_a_closed_pipe_ends_quietly(argv) -> None:
     # the reader is gone before the command writes (as ``| head -3`` once it has its lines)
-    proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli", *argv], cwd=ROOT,
+    proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli.main", *argv], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stdout is not None and proc.stderr is not None
     proc.stdout.close()
@@ -215,8 +215,8 @@ def test_grid_files_are_written_whole(tmp_path, capsys) -> None:
 
 def test_grid_shows_progress_on_a_terminal_for_a_large_build(tmp_path, capsys,
                                                             monkeypatch) -> None:
-    import antpath.service.commands.grid as grid_cmd
-    import antpath.service.progress as progress
+    import antpath.service.cli.commands.grid as grid_cmd
+    import antpath.service.execution.progress as progress
 
     scene = str(scene_file(tmp_path, {**TINY, "cells": [4, 4, 4]}))
     monkeypatch.setattr(progress, "want_progress", lambda quiet: not quiet)  # a terminal
@@ -293,7 +293,7 @@ HEAVY = ("trimesh", "numba", "fastapi", "distributed", "dask", "matplotlib", "sc
 @pytest.mark.parametrize("argv", [["--help"], ["plan", "--help"], ["grid", "--help"],
                                   ["plan", "x.json", "--seed", "-1"]])
 def test_help_and_argument_errors_import_no_heavy_module(argv) -> None:
-    code = ("import sys\nfrom antpath.service.cli import main\n"
+    code = ("import sys\nfrom antpath.service.cli.main import main\n"
             f"rc = main({argv!r})\n"
             f"print(sorted(m for m in {HEAVY!r} if m in sys.modules), rc)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -302,7 +302,7 @@ def test_help_and_argument_errors_import_no_heavy_module(argv) -> None:
 
 
 def test_a_scene_of_shapes_reads_without_trimesh() -> None:
-    code = ("import sys\nfrom antpath.service.scenefile import load_scene_file\n"
+    code = ("import sys\nfrom antpath.service.storage.scenefile import load_scene_file\n"
             f"load_scene_file({str(RS010N)!r})\nprint('trimesh' in sys.modules)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=120)
@@ -325,7 +325,7 @@ def test_the_pre_txt_writes_shortest_round_trip_floats(tmp_path, capsys) -> None
         for tok in line.split()[1:]:
             assert repr(float(tok)) == tok, line
     from antpath.geometry.grid import build_grid, read_pre_txt
-    from antpath.service.scenefile import load_scene_file
+    from antpath.service.storage.scenefile import load_scene_file
 
     with open(tmp_path / "pre.txt", encoding="ascii") as f:
         back = read_pre_txt(f)
@@ -335,7 +335,7 @@ def test_the_pre_txt_writes_shortest_round_trip_floats(tmp_path, capsys) -> None
 
 
 def test_pitch_for_people_is_what_the_user_typed() -> None:
-    from antpath.service.formats import pitch_as_given
+    from antpath.service.artifacts.text import pitch_as_given
 
     computed = [0.025, 0.024999999999999998, 0.025000000000000001]
     assert pitch_as_given(computed, {"pitch": 0.025}) == [0.025, 0.025, 0.025]
@@ -348,7 +348,7 @@ def test_pitch_for_people_is_what_the_user_typed() -> None:
 def test_the_api_returns_the_pitch_as_typed(tmp_path) -> None:
     from fastapi.testclient import TestClient
 
-    from antpath.service.app import create_app
+    from antpath.service.server.app import create_app
 
     # 1.4 / 28 = 0.049999999999999996 in float64: the y axis of a pitch typed as 0.05
     doc = {"workspace": {"min": [0.3, -0.7, 0.0], "max": [1.3, 0.7, 1.0]}, "pitch": 0.05,
@@ -388,7 +388,7 @@ def test_serve_logs_the_workbench_url(tmp_path) -> None:
     import queue
     import threading
 
-    proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli", "serve", "--port",
+    proc = subprocess.Popen([sys.executable, "-m", "antpath.service.cli.main", "serve", "--port",
                              str(port), "--data", str(tmp_path / "data"), "--workers", "1"],
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
                             cwd=ROOT)
@@ -420,7 +420,7 @@ def test_serve_logs_the_workbench_url(tmp_path) -> None:
 
 
 def test_workbench_url_for_people() -> None:
-    from antpath.service.commands.serve import workbench_url
+    from antpath.service.cli.commands.serve import workbench_url
 
     assert workbench_url("0.0.0.0", 8000) == "http://localhost:8000/"
     assert workbench_url("::1", 80) == "http://[::1]:80/"

@@ -10,9 +10,9 @@ from pydantic import ValidationError
 
 from antpath.aco.errors import ParameterError
 from antpath.aco.params import PARAMETERS, PRESETS, Params, ParamSpec, with_overrides
-from antpath.service.api_models import ParamsIn, params_dict
-from antpath.service.commands.plan import add_request_arguments, parse_params
+from antpath.service.cli.commands.plan import add_request_arguments, parse_params
 from antpath.service.errors import UserError
+from antpath.service.server.models import ParamsIn, params_dict
 
 
 def test_every_params_field_is_in_the_table() -> None:

@@ -7,7 +7,7 @@ import trimesh
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
 from antpath.request import PlanRequest
-from antpath.service import plots
+from antpath.service.artifacts import plots
 from tests.helpers import plan_doc
 
 PNG = b"\x89PNG\r\n\x1a\n"

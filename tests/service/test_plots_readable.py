@@ -16,8 +16,8 @@ from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
 from antpath.request import PlanRequest
-from antpath.service import plots
-from antpath.service.scenefile import load_scene_file
+from antpath.service.artifacts import plots
+from antpath.service.storage.scenefile import load_scene_file
 from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"

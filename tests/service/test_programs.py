@@ -15,14 +15,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from antpath.service.errors import UserError
-from antpath.service.programs import FORMATS, ProgramOptions, dialect, render
-from antpath.service.programs.common import (
+from antpath.service.artifacts.programs import FORMATS, ProgramOptions, dialect, render
+from antpath.service.artifacts.programs.common import (
     CLEARANCE_MARGIN_MM,
     prepare,
     safe_blends,
     target_mask,
 )
+from antpath.service.errors import UserError
 from tests.helpers import DATA
 from tests.service.program_readers import read
 
@@ -140,7 +140,7 @@ def test_fanuc_blends_only_beyond_the_stopping_distance() -> None:
 
 def _scene_world() -> Any:
     from antpath.geometry.collision import World
-    from antpath.service.scenefile import load_scene_file
+    from antpath.service.storage.scenefile import load_scene_file
 
     scene = load_scene_file(Path(__file__).resolve().parents[2] / "service" / "examples"
                             / "rs010n.json")

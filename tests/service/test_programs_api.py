@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
-from antpath.service.programs import FORMATS, ProgramOptions, render
+from antpath.service.artifacts.programs import FORMATS, ProgramOptions, render
+from antpath.service.server.app import create_app
 from tests.service.program_readers import read
 
 RS010N = json.loads((Path(__file__).resolve().parents[2] / "service" / "examples"

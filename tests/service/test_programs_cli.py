@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from antpath.service.cli import main
-from antpath.service.programs import FORMATS
+from antpath.service.artifacts.programs import FORMATS
+from antpath.service.cli.main import main
 from tests.helpers import DATA
 from tests.service.program_readers import read
 

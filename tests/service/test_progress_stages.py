@@ -7,8 +7,8 @@ import io
 import pytest
 
 from antpath.aco.result import StageEvent, TspEvent
-from antpath.service import progress
-from antpath.service.worker import ProgressObserver
+from antpath.service.execution import progress
+from antpath.service.execution.worker import ProgressObserver
 
 
 def test_cli_shows_one_bar_per_stage(monkeypatch: pytest.MonkeyPatch) -> None:

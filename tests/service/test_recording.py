@@ -21,10 +21,10 @@ from antpath.aco.result import ColonyEvent, TspEvent
 from antpath.geometry.grid import grid_from_obs
 from antpath.geometry.scene import MeshSource, parse_scene, scene_to_doc
 from antpath.request import PlanRequest
-from antpath.service.cli import main
+from antpath.service.artifacts.recording import STEP_NS, TOPICS, PlanRecorder
+from antpath.service.artifacts.replay import read_mcap, read_run, write_plots
+from antpath.service.cli.main import main
 from antpath.service.errors import UserError
-from antpath.service.recording import STEP_NS, TOPICS, PlanRecorder
-from antpath.service.replay import read_mcap, read_run, write_plots
 
 SCHEMAS = Path(__file__).parent / "foxglove_schemas"
 START = 1_700_000_000_123_456_789
@@ -191,7 +191,7 @@ def test_messages_match_official_foxglove_schemas(data):
 
 def test_foxglove_schemas_embedded_verbatim(data):
     """The schema data of every foxglove.* channel is the official document, byte for byte."""
-    from antpath.service.recording import FOXGLOVE_SCHEMAS
+    from antpath.service.artifacts.recording import FOXGLOVE_SCHEMAS
 
     reader = make_reader(io.BytesIO(data))
     summary = reader.get_summary()
@@ -346,7 +346,7 @@ def test_summary_offsets_and_crc_fields(data):
 
 
 def test_huge_grid_clouds_are_subsampled(scene, grid, monkeypatch):
-    import antpath.service.recording as rec_mod
+    import antpath.service.artifacts.recording as rec_mod
 
     monkeypatch.setattr(rec_mod, "GRID_CLOUD_MAX", 20)
     stride = rec_mod.grid_stride(grid.cells)

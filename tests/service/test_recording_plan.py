@@ -14,10 +14,10 @@ from mcap.writer import Writer
 
 from antpath.geometry.grid import build_grid
 from antpath.request import PlanRequest
-from antpath.service.cli import main
-from antpath.service.recording import PlanRecorder
-from antpath.service.replay import read_run, verify_run
-from antpath.service.scenefile import load_scene_file
+from antpath.service.artifacts.recording import PlanRecorder
+from antpath.service.artifacts.replay import read_run, verify_run
+from antpath.service.cli.main import main
+from antpath.service.storage.scenefile import load_scene_file
 from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"

@@ -19,11 +19,11 @@ from fastapi.testclient import TestClient
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
 from antpath.request import PlanRequest
-from antpath.service.app import create_app
-from antpath.service.batch import RESULTS, run_batch
-from antpath.service.cli import main
-from antpath.service.executor import DaskExecutor, start_local_cluster
-from antpath.service.replay import verify_run
+from antpath.service.artifacts.replay import verify_run
+from antpath.service.cli.main import main
+from antpath.service.execution.batch import RESULTS, run_batch
+from antpath.service.execution.executor import DaskExecutor, start_local_cluster
+from antpath.service.server.app import create_app
 from tests.helpers import plan_doc
 
 TINY = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4, 2],

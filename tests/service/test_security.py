@@ -16,7 +16,7 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
+from antpath.service.server.app import create_app
 from tests.service import corpus
 
 SECRET = b"TOP-SECRET-4f1b2c-do-not-serve"
@@ -375,7 +375,7 @@ def _recording(scene_doc: dict[str, Any], params: dict[str, Any]) -> bytes:
     from antpath.geometry.grid import build_grid
     from antpath.geometry.scene import parse_scene
     from antpath.request import PlanRequest
-    from antpath.service.recording import mcap_bytes
+    from antpath.service.artifacts.recording import mcap_bytes
 
     small = parse_scene({**corpus.W, "cells": [2, 2, 2]})
     request = PlanRequest(points=(1, 2), seed=1, params=params)
@@ -383,7 +383,7 @@ def _recording(scene_doc: dict[str, Any], params: dict[str, Any]) -> bytes:
     if scene_doc is corpus.W:
         return data
     # the same recording with another scene document in its metadata
-    from antpath.service.replay import read_mcap
+    from antpath.service.artifacts.replay import read_mcap
 
     assert read_mcap(data).metadata
     import io

@@ -4,9 +4,9 @@ import csv
 
 import pytest
 
-from antpath.service.cli import main
+from antpath.service.cli.main import main
 from antpath.service.errors import UserError
-from antpath.service.sweep import CSV_COLUMNS, parse_vary
+from antpath.service.execution.sweep import CSV_COLUMNS, parse_vary
 
 SCENE = """{"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4, 2],
  "connectivity": "paper", "obstacles": [{"points": [6, 7]}]}"""

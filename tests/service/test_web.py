@@ -45,7 +45,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     port = free_port()
     log = open(data / "server.log", "wb")  # noqa: SIM115 - closed below
     proc = subprocess.Popen(
-        [sys.executable, "-m", "antpath.service.cli", "serve", "--host", "127.0.0.1",
+        [sys.executable, "-m", "antpath.service.cli.main", "serve", "--host", "127.0.0.1",
          "--port", str(port), "--data", str(data / "d"), "--workers", "1",
          "--log-level", "warning"], stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
     base = f"http://127.0.0.1:{port}"

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
-from antpath.service.web_routes import WEB_DIR
+from antpath.service.server.app import create_app
+from antpath.service.server.web_routes import WEB_DIR
 
 
 @pytest.fixture(scope="module")

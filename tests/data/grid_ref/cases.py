@@ -53,7 +53,7 @@ def build(name: str) -> tuple[Any, Any]:
     """The grid of case ``name`` built with today's code path, and its scene."""
     from antpath.geometry.grid import build_grid
     from antpath.geometry.scene import parse_scene
-    from antpath.service.scenefile import file_mesh_loader
+    from antpath.service.storage.scenefile import file_mesh_loader
 
     if name == "walled-cube-20":
         from antpath.aco import scenes

@@ -1,5 +1,0 @@
-"""The REST API's routers, dependencies and operations (the app is wired in service/app.py).
-
-One router module per resource; a handler parses, calls one operation
-(:mod:`antpath.service.api.operations` or the job manager) and returns a response model.
-"""

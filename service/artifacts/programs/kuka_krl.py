@@ -1,0 +1,98 @@
+"""KUKA KRL (``.src``): ``DEF``, ``$VEL.CP``, ``$APO.CDIS``, ``LIN {X, Y, Z, A, B, C} C_DIS``.
+
+Pose: ``{X .., Y .., Z .., A .., B .., C ..}``, mm and degrees, A-B-C = Euler Z-Y'-X''
+(``R = Rz(A) Ry(B) Rx(C)``). Speed: ``$VEL.CP`` in m/s. Blend: ``$APO.CDIS`` (mm) set
+before each ``LIN .. C_DIS``; the approximation starts ``CDIS`` before the point; a move
+without ``C_DIS`` stops exactly (targets, corners whose safe blend is 0). Names (KRL
+Quickguide, KSS 8.x): at most 24 characters, letters, digits and ``_``, not starting with a
+digit. Long tours: local subprograms of at most :data:`PAGE_MOVES` moves in the same file.
+"""
+
+from __future__ import annotations
+
+from antpath.service.artifacts.programs.common import (
+    Motion,
+    Move,
+    ProgramFile,
+    chunks,
+    euler,
+    floor_to,
+    fmt,
+    header_lines,
+    sanitise,
+)
+
+EXTENSION = "src"
+#: The language's keywords (and motion instructions): never a program name.
+RESERVED = frozenset("""
+AND ANIN ANOUT AXIS B_AND B_EXOR B_NOT B_OR BAS BOOL BRAKE C_DIS C_ORI C_PTP C_VEL CASE
+CAST_FROM CAST_TO CCLOSE CHANNEL CHAR CIRC CIRC_REL CONST CONTINUE COPEN CREAD CWRITE DECL
+DEF DEFAULT DEFDAT DEFFCT DELAY DIGIN DO E6AXIS E6POS ELSE END ENDDAT ENDFCT ENDFOR ENDIF
+ENDLOOP ENDSWITCH ENDWHILE ENUM EXIT EXOR EXT EXTFCT FALSE FOR FRAME GLOBAL GOTO HALT IF
+IMPORT INI INT INTERRUPT IS LIN LIN_REL LOOP MAXIMUM MINIMUM NOT OR POS PRIO PTP PTP_REL
+PUBLIC PULSE REAL REPEAT RESUME RETURN SEC SIGNAL STRUC SWITCH THEN TO TRIGGER TRUE UNTIL
+WAIT WHEN WHILE
+""".split())
+MAX_NAME = 24
+PAGE_MOVES = 1000
+
+
+def program_name(name: str, pages: int = 1) -> str:
+    return sanitise(name, max_len=MAX_NAME - (4 if pages > 1 else 0), reserved=RESERVED)
+
+
+def frame(motion: Motion, move: Move) -> str:
+    a, b, c = euler(motion.rotation, "ZYX")
+    x, y, z = move.position
+    return (f"{{X {fmt(x, 3)}, Y {fmt(y, 3)}, Z {fmt(z, 3)}, A {fmt(a, 4)}, B {fmt(b, 4)}, "
+            f"C {fmt(c, 4)}}}")
+
+
+def _move_lines(motion: Motion, idx: range) -> list[str]:
+    out = []
+    for i in idx:
+        m = motion.moves[i]
+        d = floor_to(m.blend, 0.01)
+        what = "target" if m.target else "corner"
+        clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
+        verb = "PTP" if m.kind == "joint" else "LIN"
+        if d > 0:
+            out.append(f"  $APO.CDIS = {fmt(d, 2)}")
+            out.append(f"  {verb} {frame(motion, m)} C_DIS ; {i + 1} {what}, blend "
+                       f"{fmt(d, 2)} mm{clear}")
+        else:
+            out.append(f"  {verb} {frame(motion, m)} ; {i + 1} {what}, blend 0.00 mm{clear}")
+    return out
+
+
+def render(motion: Motion) -> list[ProgramFile]:
+    """The program as one ``.src`` file (main DEF first, pages as local subprograms)."""
+    pages = chunks(len(motion.moves), PAGE_MOVES)
+    name = program_name(motion.name, len(pages))
+    home = None
+    if motion.home is not None:
+        home = ("  PTP {" + ", ".join(f"A{k + 1} {fmt(v, 4)}" for k, v in enumerate(motion.home))
+                + "} ; home")
+    lines = [f"DEF {name}( )", "  EXT BAS (BAS_COMMAND :IN, REAL :IN)"]
+    lines += [f"  ; {h}" for h in header_lines(motion)]
+    lines += ["  BAS (#INITMOV, 0)",
+              "  $BASE = $NULLFRAME ; the robot base frame (when $ROBROOT is $WORLD)",
+              "  $TOOL = TOOL_DATA[1] ; the tool whose TCP the plan moved",
+              f"  $VEL.CP = {fmt(motion.speed / 1000.0, 4)} ; m/s",
+              "  $ADVANCE = 3"]
+    if home:
+        lines.append(home)
+    if len(pages) == 1:
+        lines += _move_lines(motion, pages[0])
+    else:
+        lines += [f"  {name}_{k + 1}( )" for k in range(len(pages))]
+    if home:
+        lines.append(home)
+    lines.append("END")
+    if len(pages) > 1:
+        for k, idx in enumerate(pages):
+            lines += ["", f"DEF {name}_{k + 1}( )",
+                      f"  ; moves {idx.start + 1} to {idx.stop} of {len(motion.moves)}"]
+            lines += _move_lines(motion, idx)
+            lines.append("END")
+    return [ProgramFile(f"{name}.{EXTENSION}", "\n".join(lines) + "\n")]

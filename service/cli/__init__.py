@@ -1,0 +1,3 @@
+"""The ``antpath`` command: the parser (``main``) and one module per subcommand
+(``commands/``).
+"""

@@ -1,0 +1,215 @@
+"""The one place where a plan is wired: validate once, then grid + World + aco + certificate.
+
+The CLI, the API workers, replay, the sweep and the facade all call :func:`plan_report`
+(recorded to MCAP when given a file), so the same inputs and seed give the same path, bit
+for bit, everywhere. :func:`validate_request` checks a request against a grid once, into
+the :class:`antpath.aco.ValidatedPlan` that :func:`plan_report` and the solver trust.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import IO
+
+import numpy as np
+
+from antpath import aco
+from antpath.aco.errors import ACOError
+from antpath.aco.params import PARAMETERS, with_overrides
+from antpath.aco.planner import PAPER_AUTO_MAX_WALKS, paper_auto_walks
+from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
+from antpath.geometry.collision import World
+from antpath.geometry.grid import Grid
+from antpath.geometry.scene import Scene
+from antpath.report import PlanReport
+from antpath.request import PlanRequest
+
+__all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walks",
+           "check_auto_work", "plan_report", "solver_params", "validate_request"]
+
+#: The public names of the solver parameters a request may override (aco.params.PARAMETERS).
+PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
+#: Most work of an auto plan's leg matrix: targets x free points (one Dijkstra per target;
+#: 1,000 targets on a 50^3 grid are 1.25e8, about half a minute on one core).
+MAX_MATRIX_WORK = 1_000_000_000
+
+
+class UnsafePathError(RuntimeError):
+    """A path failed certification against the original meshes: a bug, never returned."""
+
+
+def solver_params(request: PlanRequest) -> aco.Params:
+    """The preset's parameters with the request's overrides (validated by ``aco.Params``)."""
+    base = aco.PRESETS.get(request.preset)
+    if base is None:
+        raise ACOError(f"unknown preset {request.preset!r}; one of {sorted(aco.PRESETS)}",
+                       field="preset")
+    try:
+        return with_overrides(base, request.params)
+    except ACOError as exc:
+        raise ACOError(exc.message, field=f"params.{exc.field}") from None
+
+
+def request_targets(grid: Grid, request: PlanRequest) -> np.ndarray:
+    """The waypoints of a request in the form ``aco.plan`` takes."""
+    if (request.waypoints is None) == (request.points is None):
+        raise ACOError("give exactly one of waypoints or points", field="waypoints")
+    if request.points is not None:
+        pts = np.asarray(request.points, np.int64)
+        bad = np.nonzero((pts < 1) | (pts > grid.n_points))[0]
+        if bad.size:
+            raise ACOError(f"point {int(pts[bad[0]])} is not in 1..{grid.n_points}",
+                           field=f"points[{int(bad[0])}]")
+        return pts - 1
+    wp = np.asarray(request.waypoints, np.float64).reshape(-1, 3)
+    return wp
+
+
+def ant_walks(request: PlanRequest, params: aco.Params, n_targets: int) -> int:
+    """How many ant walks a plan makes: colonies x ants x legs solved by ants.
+
+    Manual mode solves the ``f - 1`` legs in order. Auto mode: the paper preset every pair
+    once (``Dtsp``); otherwise only the legs of the tour, and none when the ants are seeded
+    with the exact optimum (``seed_optimum``, the default), which they cannot improve.
+    """
+    if params.exact:
+        return 0
+    if request.mode == "manual":
+        legs = n_targets - 1
+    elif request.preset == "paper":
+        legs = n_targets * (n_targets - 1) // 2
+    elif params.seed_optimum:
+        return 0
+    else:  # unseeded ants on the legs of the tour only
+        legs = n_targets - 1 if not request.closed else n_targets
+    return int(params.colonies) * int(params.ants) * max(legs, 0)
+
+
+def check_auto_work(grid: Grid, request: PlanRequest, params: aco.Params, k: int) -> None:
+    """Refuse an auto plan past its work bounds before it runs (never silently slow).
+
+    The leg matrix costs one Dijkstra per target (``k`` x free points, at most
+    :data:`MAX_MATRIX_WORK`); the paper preset solves every pair by ants (at most
+    :data:`aco.planner.PAPER_AUTO_MAX_WALKS` walks).
+    """
+    free = int(np.count_nonzero(np.asarray(grid.obs) == 1))
+    work = k * free
+    if work > MAX_MATRIX_WORK:
+        raise ACOError(f"{k} targets on {free:,} free points need {work:,} units of leg-matrix "
+                       f"work (targets x free points); the limit is {MAX_MATRIX_WORK:,}: use "
+                       "fewer targets or a coarser grid", field="waypoints")
+    if request.preset == "paper":
+        walks = paper_auto_walks(k, params)
+        if walks > PAPER_AUTO_MAX_WALKS:
+            raise ACOError(f"the paper preset solves all {k * (k - 1) // 2:,} pairs of {k} "
+                           f"targets by ants ({walks:,} ant walks, the bound is "
+                           f"{PAPER_AUTO_MAX_WALKS:,}); use preset default (exact leg "
+                           "matrix) or fewer targets, colonies or ants", field="preset")
+
+
+def validate_request(grid: Grid, request: PlanRequest, *,
+                     max_ant_walks: int | None = None) -> ValidatedPlan:
+    """Check a request against a grid, once: choices, parameters, every waypoint, the work.
+
+    ``max_ant_walks`` bounds the work of one plan (see :func:`ant_walks`); the API sets it
+    so that no single request can hold a worker for hours. Auto plans are always held to
+    :func:`check_auto_work`.
+
+    Returns
+    -------
+    aco.ValidatedPlan
+        What :func:`plan_report` and the solver trust.
+
+    Raises
+    ------
+    AntpathError
+        The ``aco`` or ``geometry`` error that names the field (``params.NAME`` for a
+        parameter).
+    """
+    params = solver_params(request)
+    checked = validate(grid, Problem(request_targets(grid, request), mode=request.mode,
+                                     end=request.end, closed=request.closed),
+                       Settings(preset=request.preset, params=params, smooth=request.smooth,
+                                smoothing=request.smoothing, taut_budget=request.taut_budget))
+    if checked.mode == "auto":
+        check_auto_work(grid, request, params, checked.k)
+    if max_ant_walks is not None:
+        walks = ant_walks(request, params, checked.k)
+        if walks > max_ant_walks:
+            raise ACOError(f"the plan needs {walks:,} ant walks (colonies x ants x legs); the "
+                           f"limit is {max_ant_walks:,}: lower colonies or ants",
+                           field="params")
+    return checked
+
+
+def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World | None = None,
+                observer: aco.PlanObserver | None = None, record: IO[bytes] | None = None,
+                checked: ValidatedPlan | None = None) -> PlanReport:
+    """Plan, smooth against the real shapes, certify, and return the typed report.
+
+    Parameters
+    ----------
+    scene, grid : the scene and its grid (``grid`` built from ``scene``).
+    request : PlanRequest
+        Must carry a seed (see :meth:`PlanRequest.with_seed`).
+    world : World, optional
+        The scene's collision world, when the caller already has one.
+    observer : aco.PlanObserver, optional
+        Receives the plan's events (progress bars, the API's progress).
+    record : binary file, optional
+        Record the run to MCAP there (docs/mcap.md); the recording is finished even when
+        the plan fails (the error is on its ``/log``). The one way a plan is recorded.
+    checked : aco.ValidatedPlan, optional
+        ``validate_request(grid, request)``, when the caller has validated already (it is
+        not validated again).
+
+    Returns
+    -------
+    PlanReport
+        The result, its certificate, the seed and the scene's hash; ``to_doc()`` is the
+        object ``antpath plan --json`` prints and the API returns as ``result``.
+
+    Raises
+    ------
+    UnsafePathError
+        The path failed certification: a bug, never returned.
+    """
+    if request.seed is None:
+        raise ValueError("plan_report needs a seeded request")
+    checked = validate_request(grid, request) if checked is None else checked
+    if record is None:
+        return _plan(scene, grid, request, checked, world, observer)
+    from antpath.service.artifacts.recording import PlanRecorder
+
+    with PlanRecorder(record, scene=scene, request=request, grid=grid) as recorder:
+        report = _plan(scene, grid, request, checked, world, Tee(recorder, observer))
+        recorder.result(report)
+    return report
+
+
+def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan,
+          world: World | None, observer: aco.PlanObserver | None) -> PlanReport:
+    assert request.seed is not None
+    t0 = time.perf_counter()
+    world = world if world is not None else World(scene)
+    result = aco.solve(grid, checked, segment_free=world.segments_free,
+                       rng=np.random.default_rng(request.seed), observer=observer)
+    cert = world.certify(result.waypoints)
+    if not cert.safe:
+        seg = cert.unsafe_segments[0]
+        a, b = result.waypoints[seg], result.waypoints[seg + 1]
+        raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
+                              "obstacle; this is a bug, please report it with the recording")
+    return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
+                      scene_hash=scene.content_hash, seconds=time.perf_counter() - t0)
+
+
+class Tee:
+    """An observer that forwards every event to several observers (``None`` skipped)."""
+
+    def __init__(self, *observers: aco.PlanObserver | None) -> None:
+        self.observers = [o for o in observers if o is not None]
+
+    def __call__(self, event: aco.PlanEvent) -> None:
+        for o in self.observers:
+            o(event)

@@ -1,0 +1,3 @@
+"""What is kept: the SQLite store and its files, scene files read from disk, the package's
+data folders.
+"""
