@@ -43,3 +43,8 @@ class MeshError(GeometryError):
 
 class GridLimitError(SceneError):
     """The grid would exceed the configured cell limit."""
+
+
+class RobotError(GeometryError):
+    """A robot model (URDF, meshes, limits) is unusable: not a serial 6-axis chain, a mesh
+    it names is missing, or a limit is malformed."""

@@ -1,0 +1,2 @@
+"""Package data: the built-in robot models (URDF, meshes, joint limits); read by
+:mod:`antpath.service.robotlib`."""
