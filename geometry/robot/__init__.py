@@ -1,5 +1,7 @@
-"""The arm: robot model (:mod:`.model`), kinematics (:mod:`.kinematics`), link collision
-screening and clearance (:mod:`.collision`) and motion certificates (:mod:`.motion`).
+"""The arm: model, kinematics, link collision and motion certificates.
+
+Modules: :mod:`.model` (the robot model), :mod:`.kinematics` (forward and inverse),
+:mod:`.collision` (link screening and clearance) and :mod:`.motion` (motion certificates).
 
 Pure: no file I/O; :mod:`antpath.service.robotlib` reads URDF text and meshes.
 """
