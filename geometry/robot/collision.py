@@ -23,6 +23,7 @@ Body index ``b``: the model's bodies 0..6 (0 the base link, static), then the to
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import fcl
 import numpy as np
@@ -161,46 +162,103 @@ class Screen:
     body: I64
 
 
+class _MeshField:
+    """Distance lower bounds to one mesh obstacle, in three stages.
+
+    1. the distance to the mesh's bounding box (a lower bound; outside it nothing is inside);
+    2. a grid of the exact signed distance (negative inside, capped at ``reach``) at nodes
+       ``step`` apart around the mesh: ``sd(p) >= sd(node) - |p - node|`` (the signed
+       distance to a closed surface is 1-Lipschitz);
+    3. the exact nearest-triangle distance (binned within ``reach``) and the ray-parity
+       inside test, for the points the first two leave undecided.
+    """
+
+    def __init__(self, mesh: Any, lo: F64, hi: F64, reach: float, near: float,
+                 step: float) -> None:
+        self.mesh = mesh
+        self.bins = shapes.TriangleBins(mesh.tris, reach=reach, size=reach / 2, lo=lo, hi=hi)
+        # bins of a short reach for the fine spheres' questions (fewer triangles per bin)
+        self.near = shapes.TriangleBins(mesh.tris, reach=near, size=near / 2, lo=lo, hi=hi)
+        extent = float(np.max(mesh.hi - mesh.lo))
+        edge = float(np.median(np.linalg.norm(mesh.tris[:, 1] - mesh.tris[:, 0], axis=1)))
+        self.axis_bins = inside.make_axis_bins(mesh.tris, max(2 * edge, extent / 256, 1e-9),
+                                               lo=lo, hi=hi)
+        self.step = float(step)
+        g_lo = np.maximum(mesh.lo - reach - step, lo)
+        g_hi = np.maximum(np.minimum(mesh.hi + reach + step, hi), g_lo)
+        self.g_lo = g_lo
+        self.dims = np.floor((g_hi - g_lo) / step).astype(np.int64) + 1
+        axes = [g_lo[i] + step * np.arange(self.dims[i]) for i in range(3)]
+        nodes = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        # the grid's nodes: exact distances, signed by the inside test
+        self.grid = self._exact(nodes, np.full(len(nodes), -np.inf))
+
+    def _exact(self, p: F64, need: F64) -> F64:
+        mesh = self.mesh
+        # Strategy: points whose question is within the short reach use the short bins
+        dist = np.empty(len(p))
+        short = need < self.near.reach
+        for sel, bins in ((short, self.near), (~short, self.bins)):
+            if sel.any():
+                _, dist[sel] = shapes.point_query(bins, p[sel], box=False, h=np.zeros(3),
+                                                  rho=0.0, tol=0.0)
+        look = np.flatnonzero((dist > need) & np.all((p >= mesh.lo) & (p <= mesh.hi), axis=1))
+        if look.size:
+            ins = inside.inside_parity(mesh.tris, p[look], axis_bins=self.axis_bins,
+                                       eps=mesh.eps, shell=mesh.shell, oriented=mesh.oriented)
+            dist[look[ins]] = -dist[look[ins]]
+        return dist
+
+    def distance(self, p: F64, need: F64, exact: bool = True) -> F64:
+        mesh = self.mesh
+        gap = np.maximum(np.maximum(mesh.lo - p, p - mesh.hi), 0.0)
+        out = np.sqrt(np.einsum("ij,ij->i", gap, gap))
+        # Strategy: each stage only sees the points the cheaper one before left undecided
+        todo = np.flatnonzero(out <= need)
+        if not todo.size:
+            return out
+        q = p[todo]
+        k = np.rint((q - self.g_lo) / self.step).astype(np.int64)
+        ing = np.all((k >= 0) & (k < self.dims), axis=1)
+        k = np.clip(k, 0, self.dims - 1)
+        node = self.g_lo + k * self.step
+        flat = (k[:, 0] * self.dims[1] + k[:, 1]) * self.dims[2] + k[:, 2]
+        lb = np.where(ing, self.grid[flat] - np.linalg.norm(q - node, axis=1), -np.inf)
+        out[todo] = lb
+        rest = todo[lb <= need[todo]]
+        if rest.size and exact:
+            out[rest] = self._exact(p[rest], need[rest])
+        return out
+
+
 class _Field:
     """Lower bounds of the distance from points to the obstacles (negative inside)."""
 
-    def __init__(self, world: World, lo: F64, hi: F64, reach: float) -> None:
+    def __init__(self, world: World, lo: F64, hi: F64, reach: float, near: float,
+                 step: float) -> None:
         scene = world.scene
         self.prims = []
         for ob in scene.obstacles:
             if isinstance(ob, BoxObstacle | SphereObstacle | CylinderObstacle):
                 p = _primitive(ob, "sphere", np.zeros(1), 0.0)
                 self.prims.append((p.code, p.prm))
-        self.meshes = []
-        for mesh in world._meshes:
-            bins = shapes.TriangleBins(mesh.tris, reach=reach, size=reach / 2, lo=lo, hi=hi)
-            extent = float(np.max(mesh.hi - mesh.lo))
-            edge = float(np.median(np.linalg.norm(mesh.tris[:, 1] - mesh.tris[:, 0], axis=1)))
-            axis_bins = inside.make_axis_bins(mesh.tris, max(2 * edge, extent / 256, 1e-9),
-                                              lo=lo, hi=hi)
-            self.meshes.append((mesh, bins, axis_bins))
+        self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world._meshes]
         self.markers = cKDTree(world.markers) if len(world.markers) else None
 
-    def distance(self, p: F64, need: F64) -> F64:
+    def distance(self, p: F64, need: F64, *, exact: bool = True) -> F64:
         """Distance lower bounds at points (M, 3).
 
-        ``need`` (M,): interiors are looked for only where the surface distance exceeds it
-        (elsewhere the point fails anyway).
+        ``need`` (M,): a bound above ``need`` is all a caller asks; points are looked at
+        more closely (and for mesh interiors) only where the cheaper bounds do not exceed it.
+        ``exact=False`` stops at the grids (a weaker bound, possibly ``-inf``, near meshes).
         """
         p = np.ascontiguousarray(p, np.float64)
+        need = np.broadcast_to(np.asarray(need, np.float64), (len(p),))
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
             np.minimum(out, _prim_margin(code, prm, p), out=out)
-        for mesh, bins, axis_bins in self.meshes:
-            _, dist = shapes.point_query(bins, p, box=False, h=np.zeros(3), rho=0.0, tol=0.0)
-            look = np.flatnonzero((dist > need) & np.all((p >= mesh.lo) & (p <= mesh.hi),
-                                                         axis=1))
-            if look.size:
-                ins = inside.inside_parity(mesh.tris, p[look], axis_bins=axis_bins,
-                                           eps=mesh.eps, shell=mesh.shell,
-                                           oriented=mesh.oriented)
-                dist[look[ins]] = -dist[look[ins]]
-            np.minimum(out, dist, out=out)
+        for mf in self.meshes:
+            np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:
             d, _ = self.markers.query(p)
             np.minimum(out, np.asarray(d, np.float64), out=out)
@@ -226,11 +284,14 @@ class ArmCollider:
         Check body 0 (the static base link) too (default True).
     coarse, fine : float, optional
         Target sphere radii of the screening (metres).
+    grid_step : float, optional
+        Node spacing of the mesh obstacles' signed-distance grids (metres).
     """
 
     def __init__(self, kinematics: Kinematics, world: World, *, base: F64 | None = None,
                  tool_mesh: tuple[F64, I64] | None = None, margin: float = 0.0,
-                 check_base: bool = True, coarse: float = 0.12, fine: float = 0.03) -> None:
+                 check_base: bool = True, coarse: float = 0.12, fine: float = 0.03,
+                 grid_step: float = 0.02) -> None:
         self.kin = kinematics
         self.world = world
         self.base = np.eye(4) if base is None else np.asarray(base, np.float64).reshape(4, 4)
@@ -271,7 +332,8 @@ class ArmCollider:
         self.reach = reach
         c = self.base[:3, 3]
         lo, hi = c - arm - reach, c + arm + reach
-        self._field = _Field(world, lo, hi, reach)
+        near = float(self._f_rad.max()) + max(self.margin, 0.0) + 0.01
+        self._field = _Field(world, lo, hi, reach, near, grid_step)
         self._fcl_bodies: list[fcl.CollisionObject | None] | None = None
 
     # ------------------------------------------------------------------ poses
@@ -314,7 +376,9 @@ class ArmCollider:
         # in one query.
         pc = self._place(poses, self._c_body, self._c_cen)             # (N, S, 3)
         need = np.broadcast_to(self._c_rad + self.margin, pc.shape[:2]).ravel()
-        lb = self._field.distance(pc.reshape(-1, 3), need).reshape(n, -1) - self._c_rad
+        # coarse spheres near a mesh are not measured exactly: their fine spheres are
+        lb = self._field.distance(pc.reshape(-1, 3), need, exact=False).reshape(n, -1) \
+            - self._c_rad
         bad = np.argwhere(lb <= self.margin)
         if len(bad):
             cfg, sph = bad[:, 0], bad[:, 1]
