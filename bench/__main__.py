@@ -114,6 +114,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "large_mesh": _lazy("bench_large_mesh"),
     "fine": _lazy("bench_fine"),
     "scale": _lazy("bench_scale"),
+    "robot": _lazy("bench_robot"),
 }
 
 

@@ -197,3 +197,15 @@ def test_jacobian_matches_finite_differences():
         dq[0, k] = h
         dp = (kin.tcp_pose(q + dq)[0, :3, 3] - kin.tcp_pose(q - dq)[0, :3, 3]) / (2 * h)
         np.testing.assert_allclose(j[:3, k], dp, atol=1e-7)
+
+
+def test_pose_matrix_is_the_exports_fixed_axis_xyz_convention():
+    from scipy.spatial.transform import Rotation
+
+    angles = np.array([30.0, -20.0, 75.0])
+    t = pose_matrix(np.array([0.1, 0.2, 0.3]), angles)
+    np.testing.assert_allclose(t[:3, :3], Rotation.from_euler("xyz", angles,
+                                                              degrees=True).as_matrix(),
+                               atol=1e-15)
+    down = pose_matrix(np.zeros(3), np.array([180.0, 0.0, 0.0]))
+    np.testing.assert_allclose(down[:3, 2], [0.0, 0.0, -1.0], atol=1e-15)
