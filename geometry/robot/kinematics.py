@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from antpath.geometry.robot._ik_kernel import ik_spherical
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 
 __all__ = ["IKSolutions", "Kinematics", "SingularityThresholds", "REASONS", "OK",
@@ -392,10 +393,32 @@ class Kinematics:
             np.asarray(reference, np.float64), (n, N_JOINTS))
         flange = poses @ self._tcp_inv  # type: ignore[attr-defined]
         if self.analytic:
-            q, exists, meas = self._analytic(flange, ref)
-        else:
-            q, exists, meas = self._numeric(flange, ref)
+            h: _Home = self._home  # type: ignore[attr-defined]
+            c0f = (invert_pose(h.m) @ np.append(h.c0, 1.0))[:3]
+            q, exists, within, meas, flags = ik_spherical(
+                np.ascontiguousarray(flange), np.ascontiguousarray(ref, np.float64), h.w,
+                h.p[0], c0f, h.c0, h.p2, h.p3, h.f0, h.up_sign,
+                np.ascontiguousarray(h.m[:3, :3]), self.model.lower, self.model.upper)
+            return self._solutions(q, exists, within, meas, flags)
+        q, exists, meas = self._numeric(flange, ref)
+        return self._finish(q, exists, meas, ref)
+
+    def _reference_inverse(self, poses: F64, *, reference: F64 | None = None) -> IKSolutions:
+        """:meth:`inverse` by the numpy closed form (the compiled kernel's reference)."""
+        poses = np.asarray(poses, np.float64).reshape(-1, 4, 4)
+        ref = np.zeros((len(poses), N_JOINTS)) if reference is None else np.broadcast_to(
+            np.asarray(reference, np.float64), (len(poses), N_JOINTS))
+        q, exists, meas = self._analytic(poses @ self._tcp_inv, ref)  # type: ignore[attr-defined]
+        return self._finish(q, exists, meas, ref)
+
+    def _finish(self, q: F64, exists: B, meas: F64, ref: F64) -> IKSolutions:
         q, within = self._equivalents(q, ref, exists)
+        flags = np.zeros(q.shape[:2] + (3,), bool)
+        if exists.any():
+            flags[exists] = self.flags(q[exists])
+        return self._solutions(q, exists, within, meas, flags)
+
+    def _solutions(self, q: F64, exists: B, within: B, meas: F64, flags: B) -> IKSolutions:
         status = np.full(q.shape[:2], UNREACHABLE, np.int8)
         status[exists] = JOINT_LIMIT
         th = self.thresholds
@@ -406,10 +429,8 @@ class Kinematics:
             far = meas[..., 0] >= th.jacobian
         status[exists & within] = SINGULAR
         status[exists & within & far] = OK
-        flags = np.zeros(q.shape[:2] + (3,), bool)
-        if exists.any():
-            flags[exists] = self.flags(q[exists])
         q[~exists] = np.nan
+        flags[~exists] = False
         return IKSolutions(q=q, status=status, flags=flags, measures=meas)
 
     def _equivalents(self, q: F64, ref: F64, exists: B) -> tuple[F64, B]:

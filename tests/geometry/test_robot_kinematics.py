@@ -209,3 +209,26 @@ def test_pose_matrix_is_the_exports_fixed_axis_xyz_convention():
                                atol=1e-15)
     down = pose_matrix(np.zeros(3), np.array([180.0, 0.0, 0.0]))
     np.testing.assert_allclose(down[:3, 2], [0.0, 0.0, -1.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_compiled_ik_equals_the_numpy_closed_form(name):
+    model = builtin_model(name)
+    kin = Kinematics(model, tcp=pose_matrix(np.array([0.0, 0.05, 0.2]), np.array([0, 30, 0])))
+    rng = np.random.default_rng(23)
+    q = _random_q(model, rng, 300)
+    poses = kin.tcp_pose(q)
+    # and some poses beyond the reach
+    poses[::10, :3, 3] = [5.0, 0.0, 1.0]
+    fast = kin.inverse(poses, reference=q)
+    ref = kin._reference_inverse(poses, reference=q)
+    np.testing.assert_array_equal(fast.status, ref.status)
+    # equal angles (an equivalent exactly pi from the reference either way is a tie)
+    np.testing.assert_array_equal(np.isnan(fast.q), np.isnan(ref.q))
+    turn = np.angle(np.exp(1j * (np.nan_to_num(fast.q) - np.nan_to_num(ref.q))))
+    assert np.abs(turn).max() < 1e-9
+    np.testing.assert_allclose(fast.measures[fast.status != UNREACHABLE],
+                               ref.measures[ref.status != UNREACHABLE], atol=1e-9)
+    ok = fast.status == OK
+    np.testing.assert_array_equal(fast.flags[ok], ref.flags[ok])
+    assert (fast.status[::10] == UNREACHABLE).all()
