@@ -200,8 +200,13 @@ class _MeshField:
         short = need < self.near.reach
         for sel, bins in ((short, self.near), (~short, self.bins)):
             if sel.any():
-                _, dist[sel] = shapes.point_query(bins, p[sel], box=False, h=np.zeros(3),
-                                                  rho=0.0, tol=0.0)
+                # a triangle within the least `need` settles a point at once (its distance
+                # is then reported as 0, a lower bound, which fails every question)
+                rho = max(float(need[sel].min()), 0.0)
+                hit, d = shapes.point_query(bins, p[sel], box=False, h=np.zeros(3), rho=rho,
+                                            tol=0.0)
+                d[hit] = 0.0
+                dist[sel] = d
         look = np.flatnonzero((dist > need) & np.all((p >= mesh.lo) & (p <= mesh.hi), axis=1))
         if look.size:
             ins = inside.inside_parity(mesh.tris, p[look], axis_bins=self.axis_bins,
