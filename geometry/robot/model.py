@@ -4,14 +4,16 @@ Pure: the URDF arrives as text and its meshes through a callable (file name -> b
 this module reads no file. The URDF is parsed by yourdfpy (``URDF.load`` of the text with
 no scene graph and no mesh loading), not by hand.
 
-Why yourdfpy and not Pinocchio (``pin``): ``bench/bench_robot.py`` measures both. The planner
-needs the parse once per model and then its own forward kinematics vectorised over
-thousands of configurations (numpy, :mod:`.kinematics`); Pinocchio's C++ forward kinematics
-is fast per call, but a Python loop of calls costs about 3 us per configuration against
-about 1 us for the vectorised numpy code, and Pinocchio brings about 100 MB of compiled
-dependencies (boost, urdfdom, coal, assimp) while yourdfpy is a 22 kB pure-Python wheel
-(on lxml and trimesh, which antpath already has). yourdfpy's own forward kinematics (a
-scene graph, one configuration at a time) is the second, independent check in the tests.
+Why yourdfpy and not Pinocchio (``pin``): ``bench/bench_robot.py`` measures both (figures
+in docs/benchmarks.md, section "The arm"). The planner needs the parse once per model and
+then forward kinematics over batches of thousands of configurations, which antpath does in
+numpy (:mod:`.kinematics`), vectorised; Pinocchio parses faster (a fraction of a
+millisecond against about 2 ms, both negligible next to reading the meshes) and its C++
+forward kinematics costs about as much per configuration as the vectorised numpy code once
+called from a Python loop, but Pinocchio installs about 380 MB of compiled libraries
+(boost, urdfdom, coal, assimp) while yourdfpy is a 220 kB pure-Python package on lxml and
+trimesh. yourdfpy's own forward kinematics (a scene graph, one configuration at a time,
+about a millisecond each) is the independent check in the tests.
 
 Strategy: walk the chain from the URDF's root link; fixed joints are folded into the next
 revolute joint's origin (and a fixed child link's geometry into its moving body), so the
