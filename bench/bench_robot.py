@@ -208,15 +208,10 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
     scene_poses[:, :3, :3] = down @ rz
     scene_poses[:, :3, 3] = cells
     scene_poses[:, 3, 3] = 1.0
-    base_poses = invert_pose(base) @ scene_poses
+    base_poses = invert_pose(base) @ scene_poses   # for the motion certificates below
 
     def batch() -> np.ndarray:
-        s = kin.inverse(base_poses)
-        idx = np.argwhere(s.valid)
-        ok = np.zeros(s.valid.shape, bool)
-        if len(idx):
-            ok[idx[:, 0], idx[:, 1]] = col.screen(s.q[idx[:, 0], idx[:, 1]]).clear
-        return ok
+        return col.branches(scene_poses)[1]
 
     batch()
     t_batch = _best(batch, runs)

@@ -37,7 +37,7 @@ from antpath.geometry.collision.parts import _primitive
 from antpath.geometry.collision.primitives import _prim_margin
 from antpath.geometry.collision.world import World
 from antpath.geometry.errors import RobotError
-from antpath.geometry.robot.kinematics import Kinematics
+from antpath.geometry.robot.kinematics import IKSolutions, Kinematics, invert_pose
 from antpath.geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
 
 __all__ = ["ArmCollider", "FCL_SLACK", "Screen", "SphereSet", "cover_spheres"]
@@ -521,3 +521,32 @@ class ArmCollider:
             low[idx] = c
             clear[idx] = c > self.margin
         return clear, low
+
+    def branches(self, poses: F64, *, reference: F64 | None = None) -> tuple[IKSolutions, B]:
+        """The planner's question: which IK branches of many TCP poses are valid and clear.
+
+        Parameters
+        ----------
+        poses : (N, 4, 4) float64
+            TCP poses in the scene frame (e.g. grid cells times spins about the tool axis).
+        reference : (6,) or (N, 6) float64, optional
+            Joint equivalents nearest this (see :meth:`Kinematics.inverse`).
+
+        Returns
+        -------
+        solutions : IKSolutions
+            Every branch of every pose (in the base frame's terms).
+        clear : (N, 8) bool
+            The branch is ``ok`` (within the limits, away from singularities) and the
+            screening finds every body clear (conservative: never True where a body touches).
+        """
+        poses = np.asarray(poses, np.float64).reshape(-1, 4, 4)
+        # Strategy: IK of all poses in one kernel call, then one screening call over every
+        # valid branch of every pose
+        sol = self.kin.inverse(invert_pose(self.base) @ poses, reference=reference)
+        clear = np.zeros(sol.valid.shape, bool)
+        idx = np.argwhere(sol.valid)
+        if len(idx):
+            clear[idx[:, 0], idx[:, 1]] = self.screen(sol.q[idx[:, 0], idx[:, 1]]).clear
+        return sol, clear
+

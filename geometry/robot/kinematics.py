@@ -243,7 +243,7 @@ def _closest_point(points: F64, dirs: F64) -> tuple[F64, float]:
         proj = np.eye(3) - np.outer(w, w)
         a += proj
         b += proj @ p
-    c = np.linalg.lstsq(a, b, rcond=None)[0]
+    c = np.asarray(np.linalg.lstsq(a, b, rcond=None)[0], np.float64)
     res = max(float(np.linalg.norm(np.cross(c - p, w))) for p, w in zip(points, dirs,
                                                                         strict=True))
     return c, res

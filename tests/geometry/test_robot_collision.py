@@ -191,3 +191,25 @@ def test_linear_motion_certificate(kin, boxed):
     start = sol.q[0, int(np.flatnonzero(sol.status[0] == 0)[0])]
     cert, _ = certify_linear_motion(kin, start, over, down, low.clearances, bound)
     assert not cert.certified and cert.reason == "clearance"
+
+
+def test_branches_answers_many_scene_poses_at_once(kin):
+    # the arm's base moved to (0, -0.6, 0): poses given in the scene frame
+    base = pose_matrix(np.array([0.0, -0.6, 0.0]), np.zeros(3))
+    col = ArmCollider(kin, _world([BOX]), base=base, check_base=False)
+    cells = np.array([[0.0, 0.0, 0.3], [0.0, 0.6, 0.5], [0.0, 0.0, 5.0]])   # free, in box, far
+    spins = np.radians([0.0, 90.0])
+    poses = np.stack([pose_matrix(c, np.array([180.0, 0.0, np.degrees(s)]))
+                      for c in cells for s in spins])
+    sol, clear = col.branches(poses)
+    assert clear.shape == (6, 8)
+    assert clear[:2].any(axis=1).all()          # the free cell is served
+    assert not clear[2:4].any()                 # the tool inside the box: no branch clear
+    assert not clear[4:].any() and (sol.status[4:] == 1).all()   # out of reach
+    # every branch called clear is valid and its bodies are clear by python-fcl
+    idx = np.argwhere(clear)
+    exact = col.clearances(sol.q[idx[:, 0], idx[:, 1]])[:, 1:].min(axis=1)
+    assert (exact > 0).all()
+    # the TCP of a clear branch is at the cell, in the scene frame
+    tcp = base @ kin.tcp_pose(sol.q[idx[:, 0], idx[:, 1]])
+    np.testing.assert_allclose(tcp[:, :3, 3], poses[idx[:, 0], :3, 3], atol=1e-9)
