@@ -46,6 +46,9 @@ F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 B = NDArray[np.bool_]
 
+#: Configurations screened per chunk (bounds the temporaries of one screening call).
+_CHUNK = 1024
+
 #: Subtracted from python-fcl's distances (its GJK tolerance overestimates by up to ~1 um).
 FCL_SLACK = 1e-6
 
@@ -374,6 +377,12 @@ class ArmCollider:
         Screen
         """
         q = np.asarray(q, np.float64).reshape(-1, 6)
+        if len(q) > _CHUNK:
+            # Strategy: chunks keep the per-sphere temporaries in cache
+            parts = [self.screen(q[i:i + _CHUNK]) for i in range(0, len(q), _CHUNK)]
+            return Screen(clear=np.concatenate([x.clear for x in parts]),
+                          clearance=np.concatenate([x.clearance for x in parts]),
+                          body=np.concatenate([x.body for x in parts]))
         n = len(q)
         poses = self.body_poses(q)
         # Strategy: coarse spheres of every configuration in one distance query; only the
