@@ -6,7 +6,7 @@ What it measures, on the built-in RS013N (``python -m bench --only robot``):
 * forward kinematics per configuration: antpath's vectorised numpy code against
   Pinocchio (``forwardKinematics`` per configuration, C++ in a Python loop) and yourdfpy's
   scene graph (``update_cfg`` + ``get_transform``); agreement of the three;
-* inverse kinematics per pose (all 8 branches, closed form, vectorised) and the numeric
+* inverse kinematics per pose (all 8 branches, closed form, a numba kernel) and the numeric
   fallback (an RS007N with joint 6 moved off the wrist centre);
 * the conservative link screening per configuration (sphere sets against the workcell's
   original meshes) and python-fcl's exact clearances per configuration;
@@ -132,9 +132,10 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
           f"{gap_yd:.1e} m"]]))
     sec.add("Choice: yourdfpy parses the URDF (a 220 kB pure-Python package; Pinocchio "
             "installs about 380 MB of compiled libraries) and antpath's own numpy forward "
-            "kinematics runs vectorised over the batch; Pinocchio's C++ is fast per call, "
-            "but a Python loop over configurations pays the call overhead per "
-            "configuration.")
+            "kinematics runs vectorised over the batch, as fast per configuration as "
+            "Pinocchio's C++ called from a Python loop (and it gives every body's pose, "
+            "which the link check needs). Parsing is done once per model: Pinocchio's "
+            "faster parse does not matter next to reading the meshes.")
 
     # ---------------------------------------------------------------- IK
     poses = kin.tcp_pose(q)
@@ -157,7 +158,7 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
     found = float(np.mean(np.nanmin(np.abs(sn.q - qn[:, None]).max(axis=2), axis=1) < 1e-6))
     sec.add("### Inverse kinematics\n\n" + table(
         ["solver", "per pose", "branches", "largest FK(IK(pose)) - pose"],
-        [[f"closed form, vectorised (RS013N, batch of {n})", f"{t_ik * 1e6:.2f} us",
+        [[f"closed form, one numba kernel (RS013N, batch of {n})", f"{t_ik * 1e6:.2f} us",
           f"{exists.sum() / n:.2f} per pose", f"{ik_err:.1e}"],
          ["numeric fallback (RS007N, joint 6 off the wrist; 32 seeds, damped least squares)",
           f"{t_num * 1e3:.1f} ms", f"{(~np.isnan(sn.q[..., 0])).sum() / len(qn):.2f} per pose"

@@ -1,4 +1,8 @@
-"""Forward and inverse kinematics of a :class:`~.model.RobotModel`, vectorised in numpy.
+"""Forward and inverse kinematics of a :class:`~.model.RobotModel`, vectorised.
+
+Forward kinematics and the numeric fallback are numpy; the closed form runs as one numba
+kernel (:mod:`._ik_kernel`) over all poses, with :meth:`Kinematics._analytic` its numpy
+reference (tested equal).
 
 Units: metres and radians; every pose is a homogeneous ``(4, 4)`` matrix in the model's base
 frame (its URDF root link). The TCP pose is the flange pose times the flange -> TCP
