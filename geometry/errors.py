@@ -46,5 +46,8 @@ class GridLimitError(SceneError):
 
 
 class RobotError(GeometryError):
-    """A robot model (URDF, meshes, limits) is unusable: not a serial 6-axis chain, a mesh
-    it names is missing, or a limit is malformed."""
+    """A robot model (URDF, meshes, limits) is unusable.
+
+    Not a serial chain of six revolute joints, a mesh it names is missing or unreadable, or a
+    limit is malformed; the message is one line naming the problem.
+    """
