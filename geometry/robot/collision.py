@@ -294,16 +294,21 @@ class ArmCollider:
         Target sphere radii of the screening (metres).
     grid_step : float, optional
         Node spacing of the mesh obstacles' signed-distance grids (metres).
+    exact_near : bool, optional
+        Settle fine spheres the grids leave undecided by exact triangle distances (default
+        True). False refuses them instead: faster, and more conservative by at most about
+        ``sqrt(3) * grid_step`` of clearance near meshes.
     """
 
     def __init__(self, kinematics: Kinematics, world: World, *, base: F64 | None = None,
                  tool_mesh: tuple[F64, I64] | None = None, margin: float = 0.0,
                  check_base: bool = True, coarse: float = 0.12, fine: float = 0.03,
-                 grid_step: float = 0.02) -> None:
+                 grid_step: float = 0.02, exact_near: bool = True) -> None:
         self.kin = kinematics
         self.world = world
         self.base = np.eye(4) if base is None else np.asarray(base, np.float64).reshape(4, 4)
         self.margin = float(margin)
+        self.exact_near = bool(exact_near)
         model = kinematics.model
         surfaces = [(b.vertices, b.faces) for b in model.bodies]
         if tool_mesh is not None:
@@ -402,7 +407,8 @@ class ArmCollider:
             kk = first + np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
             sel = poses[rows, self._f_body[kk]]
             pts = np.einsum("mij,mj->mi", sel[:, :3, :3], self._f_cen[kk]) + sel[:, :3, 3]
-            flb = self._field.distance(pts, self._f_rad[kk] + self.margin) - self._f_rad[kk]
+            flb = self._field.distance(pts, self._f_rad[kk] + self.margin,
+                                       exact=self.exact_near) - self._f_rad[kk]
             # a failing coarse sphere's bound becomes the least of its fine spheres'
             pair = np.repeat(np.arange(len(bad)), cnt)
             least = np.full(len(bad), np.inf)

@@ -69,6 +69,18 @@ def test_screening_never_admits_what_the_exact_check_refuses(kin, boxed):
     assert np.all(exact[screen.clear] > 0.0)
     # the screening's clearance is a lower bound of the exact one
     assert np.all(screen.clearance <= exact + 2e-6)
+    # grids only near meshes: no more admitted than with the exact stage
+    mesh = trimesh.creation.box(extents=[0.3, 0.3, 0.75])
+    mesh.apply_translation([0.0, 0.6, 0.375])
+    data = mesh.export(file_type="stl")
+    world = _world([{"mesh": "box.stl"}],
+                   load_mesh=lambda ob, field: MeshSource("box.stl", data, "stl"))
+    exact_near = ArmCollider(kin, world, check_base=False)
+    grid_only = ArmCollider(kin, world, check_base=False, exact_near=False)
+    a, b = exact_near.screen(q).clear, grid_only.screen(q).clear
+    assert not np.any(b & ~a) and a.any()
+    fcl_clear = exact_near.clearances(q[a])[:, 1:].min(axis=1)
+    assert (fcl_clear > 0).all()
 
 
 def test_sphere_cover_contains_the_surface():
