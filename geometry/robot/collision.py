@@ -6,12 +6,13 @@ Two answers per configuration, both in the scene frame (the robot's base placed 
   point of its surface lies inside one), in two levels: about ten coarse spheres per body,
   each with the fine spheres that cover its part of the surface. A sphere is clear when the
   obstacles' distance at its centre exceeds its radius plus the margin; a coarse sphere that
-  is not clear is decided by its fine spheres. Distances are exact point distances to the
-  original shapes (mesh triangles binned within a reach, primitives' exact signed distance,
-  point markers), with mesh interiors found by the scene's own ray-parity test, so
-  ``clear`` is never True where the bodies touch an obstacle: screening never admits what
-  the exact check refuses. The reported clearance is a lower bound (by up to a sphere's
-  slack, about the fine spheres' radius).
+  is not clear is decided by its fine spheres. Distances are lower bounds of the exact
+  point distances to the original shapes: primitives' exact signed distance; for meshes the
+  distance to the bounding box, then a signed-distance grid with the 1-Lipschitz bound,
+  then (fine spheres only) the nearest triangle and the scene's ray-parity inside test;
+  point markers by a k-d tree. So ``clear`` is never True where the bodies touch an
+  obstacle: screening never admits what the exact check refuses. The reported clearance is
+  a lower bound (by up to a sphere's slack, about the fine spheres' radius).
 * :meth:`ArmCollider.clearances`: each body's distance to the obstacles by python-fcl (the
   scene's own FCL objects, :func:`geometry.collision.certify.fcl_objects`): collision test,
   then distance, less :data:`FCL_SLACK` (python-fcl's distance may overestimate by about a
