@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry.robot.kinematics import Kinematics
+from antpath.geometry.robot.kinematics import UNREACHABLE, Kinematics
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 
 __all__ = ["MotionBound", "MotionCertificate", "certify_joint_motion", "certify_linear_motion",
@@ -287,7 +287,7 @@ def certify_linear_motion(kin: Kinematics, start: F64, pose0: F64, pose1: F64,
         qs = np.empty((len(s), N_JOINTS))
         prev = start
         for i in range(len(s)):
-            ok = sol.status[i] != 1
+            ok = sol.status[i] != UNREACHABLE
             if not ok.any():
                 return MotionCertificate(False, 0.0, len(s), float(s[i]), None, "ik"), qs[:i]
             cand = sol.q[i][ok]
