@@ -115,6 +115,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "fine": _lazy("bench_fine"),
     "scale": _lazy("bench_scale"),
     "startup": _lazy("bench_startup"),
+    "robot": _lazy("bench_robot"),
 }
 
 

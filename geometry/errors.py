@@ -43,3 +43,11 @@ class MeshError(GeometryError):
 
 class GridLimitError(SceneError):
     """The grid would exceed the configured cell limit."""
+
+
+class RobotError(GeometryError):
+    """A robot model (URDF, meshes, limits) is unusable.
+
+    Not a serial chain of six revolute joints, a mesh it names is missing or unreadable, or a
+    limit is malformed; the message is one line naming the problem.
+    """
