@@ -45,11 +45,20 @@ from antpath.service.errors import UserError
 from antpath.service.recording import FORMAT, METADATA_NAME, OUTCOME_NAME
 
 __all__ = ["McapContents", "RunSummary", "VerifyReport", "compare_results", "read_mcap",
-           "read_run", "rebuild", "recorded_plot_document", "verify_run", "write_plots"]
+           "is_timing_key", "read_run", "rebuild", "recorded_plot_document", "strip_timings",
+           "verify_run", "write_plots"]
 
 MAGIC = b"\x89MCAP0\r\n"
 _OPNAMES = {int(op): op.name.title().replace("_", "") for op in Opcode}
-TIMING_KEYS = frozenset({"seconds", "elapsed", "timings"})
+#: Wall-clock fields of a result document: they differ from run to run of the same plan, so a
+#: re-run is compared without them (:func:`strip_timings`). Any other key ending in
+#: ``_seconds`` is a wall-clock figure too (``stage_seconds``, ``taut_seconds``, ...).
+TIMING_KEYS = frozenset({"seconds", "elapsed", "timings", "stage_seconds"})
+
+
+def is_timing_key(key: object) -> bool:
+    """True for a wall-clock field of a result document (see :data:`TIMING_KEYS`)."""
+    return isinstance(key, str) and (key in TIMING_KEYS or key.endswith("_seconds"))
 
 
 # ----------------------------------------------------------------------------- MCAP
@@ -396,11 +405,17 @@ def rebuild(summary: RunSummary, *, max_cells: int | None = None,
     return scene, grid, PlanRequest.from_doc(summary.request), world
 
 
-def _strip(obj: Any) -> Any:
+def strip_timings(obj: Any) -> Any:
+    """A copy of a (result) document without its wall-clock fields, at every depth.
+
+    The one definition of "the same plan": ``antpath replay --verify`` and
+    ``POST /runs/replay?verify=true`` both compare ``strip_timings`` of the recorded and the
+    re-run result (:func:`compare_results`). The input is not changed.
+    """
     if isinstance(obj, Mapping):
-        return {k: _strip(v) for k, v in obj.items() if k not in TIMING_KEYS}
-    if isinstance(obj, list):
-        return [_strip(v) for v in obj]
+        return {k: strip_timings(v) for k, v in obj.items() if not is_timing_key(k)}
+    if isinstance(obj, (list, tuple)):
+        return [strip_timings(v) for v in obj]
     return obj
 
 
@@ -430,8 +445,8 @@ def compare_results(recorded: Any, replayed: Any, *, limit: int = 10) -> list[st
         elif a != b or isinstance(a, bool) != isinstance(b, bool):
             diffs.append(f"{path.rstrip('.')}: recorded {_short(a)}, re-run {_short(b)}")
 
-    walk(_strip(_clean(recorded)), _strip(_clean(json.loads(json.dumps(_clean(replayed))))),
-         "")
+    walk(strip_timings(_clean(recorded)),
+         strip_timings(_clean(json.loads(json.dumps(_clean(replayed))))), "")
     return diffs
 
 
@@ -471,8 +486,8 @@ def verify_run(file: str | Path | bytes | IO[bytes] | RunSummary, *,
 
     The scene is rebuilt from the recorded scene document and the attached meshes, the
     grid with ``build_grid`` and the plan with ``run_plan`` and the recorded request (seed
-    included). ``identical`` is True when the result documents match, timing fields
-    (``seconds``) aside.
+    included). ``identical`` is True when the result documents match, every wall-clock field
+    (:func:`strip_timings`: ``seconds``, ``stage_seconds``, ...) aside.
     """
     from antpath.aco.errors import ACOError
     from antpath.geometry.errors import GeometryError

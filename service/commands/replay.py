@@ -44,10 +44,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"plot: {p}")
         if report is not None:
             if report.identical:
-                print(f"verify: identical (re-run in {report.seconds:.2f} s, grid "
-                      f"{report.grid_hash_replayed[:12]})")
+                print(f"verify: identical (wall-clock timings aside; re-run in "
+                      f"{report.seconds:.2f} s, grid {report.grid_hash_replayed[:12]})")
             else:
-                print("verify: DIFFERENT")
+                print("verify: DIFFERENT (wall-clock timings aside)")
                 for d in report.differences:
                     print(f"  {d}")
     return 0 if report is None or report.identical else 1
