@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.antpath-installed
 
-.PHONY: demo test lint bench lock openapi clean web-vendor
+.PHONY: demo test lint bench lock openapi docs clean web-vendor
 
 JS := bench/js
 JS_STAMP := $(JS)/node_modules/.package-lock.json
@@ -40,6 +40,11 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m pip install -q -c constraints.txt 'ompl==2.0.1'
 	$(BIN)/python -m bench
+
+# The robot program goldens (tests/data/programs/) and docs/programs.md's samples, from the
+# demo's RS010N plan as the code plans it today (tests/service/test_programs_docs.py checks).
+docs: $(STAMP)
+	$(BIN)/python -m antpath.service.docs_gen
 
 openapi: $(STAMP)
 	$(BIN)/python -m antpath.service.openapi_dump > openapi/openapi.json

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import warnings
 from pathlib import Path
@@ -121,7 +120,8 @@ def test_written_blends_never_exceed_the_clearance(fmt: str, blend: float) -> No
     seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
     for i, g in enumerate(got):
         assert 0.0 <= g.blend <= blend + 1e-9
-        assert g.blend <= clear[i] - CLEARANCE_MARGIN_MM + 1e-9
+        # (a vertex closer than the margin gets no blend at all: the taut path grazes)
+        assert g.blend <= max(clear[i] - CLEARANCE_MARGIN_MM, 0.0) + 1e-9
         if 0 < i < len(got) - 1:
             assert g.blend <= min(seg[i - 1], seg[i]) / 2 + 1e-9
     if blend >= 10.0 and fmt != "fanuc-tp":
@@ -131,11 +131,13 @@ def test_written_blends_never_exceed_the_clearance(fmt: str, blend: float) -> No
 def test_fanuc_blends_only_beyond_the_stopping_distance() -> None:
     fast = read("fanuc-tp", [f.text for f in render(PLAN, "fanuc-tp", ProgramOptions())])
     assert all(g.blend == 0.0 for g in fast)  # 250 mm/s: CNT100 would need 125 mm
+    # 2 mm/s: CNT100 needs 1 mm of safe blend (the taut plan grazes; its widest corner: 2.5 mm)
     slow = read("fanuc-tp", [f.text for f in render(PLAN, "fanuc-tp",
-                                                    ProgramOptions(speed=10.0, blend=20.0))])
+                                                    ProgramOptions(speed=2.0, blend=20.0))])
     clear = np.asarray(PLAN["waypoint_clearance"]) * 1000.0
     assert any(g.blend > 0 for g in slow)
-    assert all(g.blend <= clear[i] - CLEARANCE_MARGIN_MM for i, g in enumerate(slow))
+    assert all(g.blend <= max(clear[i] - CLEARANCE_MARGIN_MM, 0.0)
+               for i, g in enumerate(slow))
 
 
 def _scene_world() -> Any:
@@ -219,10 +221,8 @@ def test_golden_programs(fmt: str) -> None:
                    source="rs010n-manual.json")
     assert len(files) == 1
     path = GOLDEN / f"rs010n-manual.{EXT[fmt]}"
-    if os.environ.get("ANTPATH_REGEN_GOLDEN"):
-        path.write_text(files[0].text, encoding="ascii", newline="\n")
     assert files[0].text == path.read_text(encoding="ascii"), (
-        f"{path.name} differs; if the change is deliberate regenerate it (see README.md)")
+        f"{path.name} differs; if the change is deliberate run `make docs` and read the diff")
     assert files[0].filename.endswith("." + EXT[fmt])
 
 
