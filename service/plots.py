@@ -26,6 +26,9 @@ from numpy.typing import NDArray  # noqa: E402
 
 __all__ = [
     "DEFAULT_VIEW",
+    "TOUCHING",
+    "clearance_text",
+    "length_text",
     "obstacle_triangles",
     "plot_convergence",
     "plot_ddiag",
@@ -33,10 +36,14 @@ __all__ = [
     "plot_space",
     "plot_tsp",
     "result_targets",
+    "scene_units",
 ]
 
-#: Camera (elevation, azimuth) in degrees, the same for every 3D picture unless asked.
-DEFAULT_VIEW = (24.0, -58.0)
+#: Camera (elevation, azimuth) in degrees: the one camera of every 3D picture (``antpath plan
+#: --plot``, ``antpath replay --plot``, ``antpath demo``) unless a caller asks for another.
+DEFAULT_VIEW = (40.0, -75.0)
+#: A clearance below one micrometre is written as this (in a unitless scene: below 1e-6).
+TOUCHING = "touching (< 1 \u00b5m)"
 #: Most triangles drawn per mesh; bigger meshes are decimated by vertex clustering.
 MAX_MESH_FACES = 4000
 #: Longest order written out in a title; longer ones show their ends.
@@ -195,8 +202,56 @@ def _target_point_numbers(result: Mapping[str, Any]) -> dict[int, int]:
     return numbers
 
 
-def _fmt_clearance(x: Any) -> str:
-    return "-" if x is None else f"{float(x):.4g}"
+# ----------------------------------------------------------------------------- numbers
+
+
+def scene_units(scene: Any, units: str | None = None) -> str:
+    """The length unit the pictures write: ``units`` when given, else the scene's own
+    (``scene.units``, ``"m"`` or ``"mm"``, when the scene states it), else ``""``
+    (unitless, the paper's semantics)."""
+    if units is None:
+        units = getattr(scene, "units", None) or ""
+    if not isinstance(units, str):
+        raise TypeError(f"units must be a string such as 'm' or 'mm', got {units!r}")
+    return units
+
+
+def length_text(x: Any, units: str = "") -> str:
+    """A length for people: 4 decimals and the unit (``1.9256 m``; ``-`` when unknown)."""
+    if x is None or not math.isfinite(float(x)):
+        return "-"
+    return f"{float(x):.4f}" + (f" {units}" if units else "")
+
+
+def clearance_text(x: Any, units: str = "") -> str:
+    """A clearance for people: :data:`TOUCHING` below a micrometre, else 3 significant digits
+    in millimetres for a scene in metres or millimetres (``2.5 mm``, ``145 mm``; metres from
+    1 m on), 4 significant digits in a unitless scene (``touching (< 1e-06)`` below 1e-6)."""
+    if x is None or not math.isfinite(float(x)):
+        return "-"
+    x = float(x)
+    metres = {"m": 1.0, "mm": 1e-3}.get(units)
+    if metres is None:
+        if x < 1e-6:
+            return "touching (< 1e-06)"
+        return f"{x:.4g}" + (f" {units}" if units else "")
+    si = x * metres
+    if si < 1e-6:
+        return TOUCHING
+    return f"{si:.4g} m" if si >= 1.0 else f"{si * 1000.0:.3g} mm"
+
+
+def _axis_label(axis: str, units: str) -> str:
+    return f"{axis} ({units})" if units else axis
+
+
+def _order_solved_exactly(result: Mapping[str, Any]) -> bool:
+    """Auto mode whose order Held-Karp solved exactly, with no order colonies to draw."""
+    return (result.get("mode") == "auto" and not result.get("tsp_history")
+            and bool(result.get("optimal_order_exact")))
+
+
+HELD_KARP = "order solved exactly by Held-Karp"
 
 
 def _order_text(result: Mapping[str, Any]) -> str:
@@ -426,7 +481,8 @@ def _projection(ax: Any, fig: Figure, axes: tuple[int, int], depth: int,
                 obstacles: list[tuple[str, NDArray[np.float64], str]],
                 point_obstacles: NDArray[np.float64], wp: NDArray[np.float64],
                 labels: list[tuple[int, NDArray[np.float64], str]],
-                tight: tuple[NDArray[np.float64], float] | None, first: int | None) -> None:
+                tight: tuple[NDArray[np.float64], float] | None, first: int | None,
+                units: str = "") -> None:
     """One orthographic view: obstacle silhouettes (solid, light), the path, the targets."""
     from matplotlib.collections import PolyCollection
 
@@ -476,13 +532,13 @@ def _projection(ax: Any, fig: Figure, axes: tuple[int, int], depth: int,
     ax.set_xlim(lo[u], hi[u])
     ax.set_ylim(lo[v], hi[v])
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("xyz"[u], labelpad=1)
-    ax.set_ylabel("xyz"[v], labelpad=1)
+    ax.set_xlabel(_axis_label("xyz"[u], units), labelpad=1)
+    ax.set_ylabel(_axis_label("xyz"[v], units), labelpad=1)
     ax.tick_params(labelsize=7)
     ax.grid(alpha=0.25)
     if tight is not None:
-        name += f"\ndark outline: section at {'xyz'[depth]} = {float(tight[0][depth]):.4g}" \
-                " through \u2605"
+        at = f"{float(tight[0][depth]):.4g}" + (f" {units}" if units else "")
+        name += f"\ndark outline: section at {'xyz'[depth]} = {at} through \u2605"
     ax.set_title(name, fontsize=9)
     if labels:
         fig.canvas.draw_idle()
@@ -493,7 +549,7 @@ def _projection(ax: Any, fig: Figure, axes: tuple[int, int], depth: int,
 
 def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Path, *,
                title: str | None = None, view: tuple[float, float] | None = None,
-               world: Any = None) -> Path:
+               world: Any = None, units: str | None = None) -> Path:
     """Draw the operating space: a 3D view with a top and a side view beside it.
 
     Matplotlib's 3D view has no occlusion, so a path that passes under, over or beside an
@@ -520,6 +576,9 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
         share the camera.
     world : geometry.world.World, optional
         The scene's collision world (to find the tightest point); built when omitted.
+    units : str, optional
+        The length unit on the axes and in the numbers (``"m"``, ``"mm"``); the scene's own
+        when omitted (:func:`scene_units`), none for a unitless scene.
 
     Returns
     -------
@@ -527,6 +586,7 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
         The written file.
     """
     path = Path(path)
+    units = scene_units(scene, units)
     lo = np.asarray(scene.workspace_min, np.float64)
     hi = np.asarray(scene.workspace_max, np.float64)
     extent = hi - lo
@@ -602,7 +662,9 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
         tight = tightest_point(world, wp)
     clearance = result.get("min_clearance")
     if tight is not None:
-        handles[f"tightest point (clearance {_fmt_clearance(clearance)})"] = ax.scatter(
+        said = clearance_text(clearance, units)
+        handles[f"tightest point: {said}" if said.startswith("touching") else
+                f"tightest point: clearance {said}"] = ax.scatter(
             [tight[0][0]], [tight[0][1]], [tight[0][2]], s=160, marker="*", color="#f1c40f",
             edgecolors="black", linewidths=0.7, depthshade=False, zorder=6.5)
 
@@ -626,9 +688,9 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(tuple(float(e) for e in np.maximum(extent, 1e-9 + 0.05 * extent.max())))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    ax.set_xlabel(_axis_label("x", units))
+    ax.set_ylabel(_axis_label("y", units))
+    ax.set_zlabel(_axis_label("z", units))
     ax.tick_params(labelsize=8)
     if labels:
         from mpl_toolkits.mplot3d import proj3d
@@ -647,10 +709,9 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
                         bbox=_LABEL_BOX, arrowprops=_LEADER)
 
     _projection(top, fig, (0, 1), 2, 1.0, "top view (x-y, looking down)", lo, hi, obstacles,
-                blocked_points, wp, labels, tight, first)
+                blocked_points, wp, labels, tight, first, units)
     _projection(side, fig, (0, 2), 1, -1.0, "side view (x-z, looking along +y)", lo, hi,
-                obstacles,
-                blocked_points, wp, labels, tight, first)
+                obstacles, blocked_points, wp, labels, tight, first, units)
 
     length, optimum = _leg_lengths_optimum(result)
     mode = result.get("mode", "manual")
@@ -658,16 +719,19 @@ def plot_space(scene: Any, grid: Any, result: Mapping[str, Any], path: str | Pat
     sub = f"{mode} mode"
     if mode == "auto" and result.get("order"):
         sub += f", order {_order_text(result)}"
-    sub += f" \u2014 path length {length:.4f}"
+        if _order_solved_exactly(result):
+            sub += f" ({HELD_KARP})"
+    sub += f" \u2014 path length {length_text(length, units)}"
     if clearance is not None:
-        sub += f", min clearance {_fmt_clearance(clearance)} (\u2605)"
+        sub += f", min clearance: {clearance_text(clearance, units)} (\u2605)"
     grid_length = result.get("grid_length")
     if optimum and grid_length is not None:
         gap = float(grid_length) / optimum - 1.0
         gap = 0.0 if abs(gap) < 1e-9 else gap
         smoothed = abs(float(grid_length) - length) > 1e-9 * max(1.0, length)
         sub += (f"\n{'smoothed from the ' if smoothed else ''}grid path "
-                f"{float(grid_length):.4f}; grid optimum {optimum:.4f} (gap {100 * gap:.1f}%)")
+                f"{length_text(grid_length, units)}; grid optimum "
+                f"{length_text(optimum, units)} (gap {100 * gap:.1f}%)")
     lines.append(sub)
     fig.suptitle("\n".join(lines), fontsize=11, y=0.985)
     if handles:
@@ -722,7 +786,8 @@ def _flat_panel(ax: Any, text: str) -> None:
 
 
 def _convergence_axes(ax: Any, h: NDArray[np.float64], optimum: float | None, *,
-                      colour: str, dark: str, what: str, optimum_label: str) -> None:
+                      colour: str, dark: str, what: str, optimum_label: str,
+                      units: str = "") -> None:
     """Colony bests (light dots) under the best so far (a bold step line) and the optimum."""
     from matplotlib.ticker import MaxNLocator
 
@@ -733,7 +798,7 @@ def _convergence_axes(ax: Any, h: NDArray[np.float64], optimum: float | None, *,
             label="best so far")
     if optimum is not None and math.isfinite(optimum):
         ax.axhline(optimum, color="black", ls=(0, (4, 3)), lw=1.0, zorder=4,
-                   label=f"{optimum_label} {optimum:.4f}")
+                   label=f"{optimum_label} {length_text(optimum, units)}")
     n = max(len(h), 1)
     if n > 30:  # the early colonies, where the search moves, get the room
         from matplotlib.ticker import NullLocator
@@ -752,90 +817,144 @@ def _convergence_axes(ax: Any, h: NDArray[np.float64], optimum: float | None, *,
     ax.grid(alpha=0.3)
 
 
-def plot_ddiag(result: Mapping[str, Any], path: str | Path, *, title: str | None = None
-               ) -> Path:
+def _quiet_leg(leg: Mapping[str, Any], units: str) -> str | None:
+    """One line for a leg with no curve worth drawing (no colonies, or all alike), else None."""
+    h = _history(leg.get("history"))
+    opt = leg.get("optimum")
+    optimum = float(opt) if opt is not None and math.isfinite(float(opt)) else None
+    head = f"leg {int(leg['from']) + 1} \u2192 {int(leg['to']) + 1}"
+    if len(h) == 0:
+        best = optimum if optimum is not None else leg.get("grid_length")
+        return f"{head}: no colonies ran; the exact grid optimum {length_text(best, units)}"
+    if flat_history(h, optimum) is None:
+        return None
+    value = float(h[0])
+    n = len(h)
+    every = f"all {n} colonies" if n > 1 else "the one colony"
+    if optimum is not None and abs(value - optimum) <= 1e-9 * max(1.0, optimum):
+        return f"{head}: {every} found the grid optimum {length_text(optimum, units)} at once"
+    above = "" if not optimum else f", {100 * (value / optimum - 1):.1f}% above the optimum"
+    return f"{head}: {every} found the same {length_text(value, units)}{above}"
+
+
+#: Most lines in the panel of legs without a curve (the rest are counted).
+MAX_QUIET_LINES = 14
+
+
+def plot_ddiag(result: Mapping[str, Any], path: str | Path, *, title: str | None = None,
+               units: str = "") -> Path:
     """Ddiag (paper 2.2.9): the best grid-path length of each colony for each leg.
 
-    One panel per leg with the colony's best (light dots), the best so far (bold step) and
-    the grid optimum (dashed); the ants search the grid, so every number here is a grid
-    length (the smoothed length of the final path is given apart). A leg whose colonies all
-    found the same length says so in words instead of drawing a flat line.
+    One panel per leg whose colonies moved, with the colony's best (light dots), the best
+    so far (bold step) and the grid optimum (dashed); the ants search the grid, so every
+    number here is a grid length (the smoothed length of the final path is given apart).
+    The legs with nothing to draw (no colonies ran, or every colony found the same length)
+    share one panel that says so in words, one line per leg. ``units`` labels the lengths.
     """
     all_legs = list(result.get("legs") or [])
-    legs = all_legs
-    if len(legs) > MAX_DDIAG_PANELS:
-        ranked = sorted(range(len(legs)), key=lambda i: (not legs[i].get("history"),
-                                                         -float(legs[i].get("gap") or 0.0), i))
-        legs = [all_legs[i] for i in sorted(ranked[:MAX_DDIAG_PANELS])]
-    n = max(len(legs), 1)
+    quiet: list[str] = []
+    moving: list[Mapping[str, Any]] = []
+    for leg in all_legs:
+        line = _quiet_leg(leg, units)
+        if line is None:
+            moving.append(leg)
+        else:
+            quiet.append(line)
+    room = MAX_DDIAG_PANELS - (1 if quiet else 0)
+    legs = moving
+    if len(legs) > room:  # the largest gaps, in leg order
+        ranked = sorted(range(len(legs)), key=lambda i: (-float(legs[i].get("gap") or 0.0), i))
+        legs = [moving[i] for i in sorted(ranked[:room])]
+    n = max(len(legs) + (1 if quiet else 0), 1)
     ncols = 1 if n == 1 else 2 if n <= 4 else 3
     nrows = math.ceil(n / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.8 * ncols, 3.2 * nrows + 0.7),
-                             dpi=_DPI, squeeze=False)
+    if not legs:  # words only: one small panel
+        lines = min(len(quiet), MAX_QUIET_LINES + 1)
+        size = (7.4, 2.0 + 0.24 * lines)
+    else:
+        size = (4.8 * ncols, 3.2 * nrows + 0.7)
+    fig, axes = plt.subplots(nrows, ncols, figsize=size, dpi=_DPI, squeeze=False)
     for k, ax in enumerate(axes.flat):
-        if k >= len(legs):
+        if k < len(legs):
+            leg = legs[k]
+            h = _history(leg.get("history"))
+            opt = leg.get("optimum")
+            optimum = float(opt) if opt is not None and math.isfinite(float(opt)) else None
+            grid_len = leg.get("grid_length")
+            head = f"leg {int(leg['from']) + 1} \u2192 {int(leg['to']) + 1}"
+            if grid_len is not None:
+                gap = 100 * float(leg.get("gap", 0.0))
+                head += f": best grid path {length_text(grid_len, units)} (gap {gap:.1f}%)"
+            ax.set_title(head, fontsize=10)
+            _convergence_axes(ax, h, optimum, colour="#5dade2", dark="#1b4f72",
+                              what="grid path", optimum_label="grid optimum", units=units)
+            ax.set_ylabel(_axis_label("grid path length", units))
+            ax.legend(fontsize=7, loc="upper right")
+        elif k == len(legs) and quiet:
+            shown = quiet[:MAX_QUIET_LINES]
+            if len(quiet) > len(shown):
+                shown.append(f"\u2026 and {len(quiet) - len(shown)} more legs like these")
+            ax.text(0.03, 0.5 if not legs else 0.96, "\n".join(shown), ha="left",
+                    va="center" if not legs else "top", transform=ax.transAxes,
+                    fontsize=9, color="0.15", linespacing=1.5)
+            ax.set_title("nothing to converge" if not legs else
+                         "legs with nothing to converge", fontsize=10)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():
+                spine.set_color("0.8")
+        else:
             ax.set_visible(False)
-            continue
-        leg = legs[k]
-        h = _history(leg.get("history"))
-        opt = leg.get("optimum")
-        optimum = float(opt) if opt is not None and math.isfinite(float(opt)) else None
-        grid_len = leg.get("grid_length")
-        head = f"leg {int(leg['from']) + 1} \u2192 {int(leg['to']) + 1}"
-        if grid_len is not None:
-            gap = 100 * float(leg.get("gap", 0.0))
-            head += f": best grid path {float(grid_len):.4f} (gap {gap:.1f}%)"
-        ax.set_title(head, fontsize=10)
-        if len(h) == 0:
-            _flat_panel(ax, "no colony history\n(exact solver: the grid optimum by Dijkstra)")
-            continue
-        flat = flat_history(h, optimum)
-        if flat is not None:
-            _flat_panel(ax, flat)
-            continue
-        _convergence_axes(ax, h, optimum, colour="#5dade2", dark="#1b4f72", what="grid path",
-                          optimum_label="grid optimum")
-        ax.set_ylabel("grid path length")
-        ax.legend(fontsize=7, loc="upper right")
-    smooth = ""
+    notes = []
     if result.get("smooth") and result.get("length") is not None:
-        smooth = f"; the final path, smoothed, is {float(result['length']):.4f} long"
-    shown = "" if len(legs) == len(all_legs) else f"; {len(legs)} of {len(all_legs)} legs"
+        notes.append(f"the final path, smoothed, is {length_text(result['length'], units)} "
+                     "long")
+    if _order_solved_exactly(result):
+        notes.append(HELD_KARP)
+    shown_legs = "" if len(legs) == len(moving) else \
+        f"; {len(legs)} of {len(moving)} moving legs"
     fig.suptitle((title or f"Ddiag \u2014 best path length per colony "
-                  f"({result.get('mode')} mode, preset {result.get('preset')}{shown})")
-                 + f"\nlengths of grid paths (waypoints numbered from 1){smooth}", fontsize=10.5)
+                  f"({result.get('mode')} mode, preset {result.get('preset')}{shown_legs})")
+                 + "\nlengths of grid paths (waypoints numbered from 1)"
+                 + ("\n" + "; ".join(notes) if notes else ""), fontsize=10.5)
     fig.tight_layout()
     return _save(fig, Path(path))
 
 
-def plot_tsp(result: Mapping[str, Any], path: str | Path, *, title: str | None = None) -> Path:
+def plot_tsp(result: Mapping[str, Any], path: str | Path, *, title: str | None = None,
+             units: str = "") -> Path:
     """tspDdiag (paper 2.2.10): the best order length of each TSP colony.
 
     The Held-Karp optimum (``result["optimal_order_length"]``) is the dashed line; a flat
-    history (every colony found the same order length) is said in words.
+    history (every colony found the same order length) is said in words, and so is an
+    order that Held-Karp solved exactly with no colonies (``plot_result`` then writes no
+    tspDdiag at all: the other pictures say it).
     """
     h = _history(result.get("tsp_history"))
-    fig, ax = plt.subplots(figsize=(6.6, 4.2), dpi=_DPI)
     opt = result.get("optimal_order_length")
     optimum = float(opt) if opt is not None and math.isfinite(float(opt)) else None
     exact = bool(result.get("optimal_order_exact", True))
     name = "Held-Karp optimum" if exact else "best order on the exact legs"
     flat = flat_history(h, optimum, optimum_name="the Held-Karp optimal order" if exact
                         else "the best order on the exact legs") if len(h) else None
+    words = len(h) == 0 or flat is not None  # nothing to draw: a small card, not a panel
+    fig, ax = plt.subplots(figsize=(6.6, 2.1 if words else 4.2), dpi=_DPI)
     if len(h) == 0:
-        _flat_panel(ax, "no TSP colonies")
+        _flat_panel(ax, f"{HELD_KARP}\n(length {length_text(optimum, units)}): no ant "
+                        "colonies were needed" if exact and optimum is not None else
+                    "no order colonies were recorded")
     elif flat is not None:
         _flat_panel(ax, flat)
     else:
         _convergence_axes(ax, h, optimum, colour="#bb8fce", dark="#4a235a", what="order",
-                          optimum_label=name)
+                          optimum_label=name, units=units)
         finite = h[np.isfinite(h)]
         if len(h) > 100 and finite.size:  # thousands of colonies: the end of the curve
             lo, hi = float(finite.min()), float(np.quantile(finite, 0.98))
             pad = 0.05 * (hi - lo) + 1e-12
             ax.set_ylim(lo - pad, hi + pad)
         ax.ticklabel_format(axis="y", useOffset=False)
-        ax.set_ylabel("order length (sum of Dtsp entries)")
+        ax.set_ylabel(_axis_label("order length (sum of Dtsp entries)", units))
         ax.legend(fontsize=8, loc="upper right")
     ax.set_title((title or "tspDdiag") + f"\norder found {_order_text(result)} "
                  "(waypoints numbered from 1)", fontsize=10.5)
@@ -899,22 +1018,28 @@ def plot_convergence(curves: Mapping[str, Sequence[float]], path: str | Path, *,
 
 def plot_result(scene: Any, grid: Any, result: Mapping[str, Any], out_dir: str | Path, *,
                 prefix: str = "", title: str | None = None,
-                view: tuple[float, float] | None = None, world: Any = None) -> list[Path]:
+                view: tuple[float, float] | None = None, world: Any = None,
+                units: str | None = None) -> list[Path]:
     """Write every picture of one result into ``out_dir`` and return their paths.
 
-    ``{prefix}space-{mode}.png`` (the 3D view), ``{prefix}ddiag-{mode}.png`` and, in auto mode,
-    ``{prefix}tspddiag.png``.
+    ``{prefix}space-{mode}.png`` (the 3D view) and ``{prefix}ddiag-{mode}.png``, and
+    ``{prefix}tspddiag.png`` when order colonies ran (an order Held-Karp solved exactly has
+    no curve; the other two pictures say so). ``units`` as in :func:`plot_space`; every
+    caller gets the same camera (:data:`DEFAULT_VIEW`) unless it passes ``view``.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    units = scene_units(scene, units)
     mode = str(result.get("mode", "manual"))
     files = [plot_space(scene, grid, result, out / f"{prefix}space-{mode}.png", title=title,
-                        view=view, world=world),
+                        view=view, world=world, units=units),
              plot_ddiag(result, out / f"{prefix}ddiag-{mode}.png",
-                        title=None if title is None else f"Ddiag \u2014 {title} ({mode})")]
-    if mode == "auto" or result.get("tsp_history"):
+                        title=None if title is None else f"Ddiag \u2014 {title} ({mode})",
+                        units=units)]
+    if result.get("tsp_history"):
         files.append(plot_tsp(result, out / f"{prefix}tspddiag.png",
-                              title=None if title is None else f"tspDdiag \u2014 {title}"))
+                              title=None if title is None else f"tspDdiag \u2014 {title}",
+                              units=units))
     return files
 
 

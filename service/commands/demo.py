@@ -47,7 +47,8 @@ class DemoRun:
     scene: str
     title: str
     request: PlanRequest
-    view: tuple[float, float] = (24.0, -58.0)
+    #: length unit of the pictures (the example's own; unitless for the paper's space)
+    units: str = ""
 
     @property
     def scene_key(self) -> str:
@@ -57,13 +58,13 @@ class DemoRun:
 RUNS: tuple[DemoRun, ...] = (
     DemoRun("rs010n-manual", "rs010n.json", "RS010N reach, three obstacles (paper section 3)",
             PlanRequest(waypoints=RS010N_TARGETS, mode="manual", preset="default", seed=11),
-            view=(40.0, -75.0)),
+            units="m"),
     DemoRun("rs010n-auto", "rs010n.json", "RS010N reach, three obstacles (paper section 3)",
             PlanRequest(waypoints=RS010N_TARGETS, mode="auto", preset="default", seed=11),
-            view=(40.0, -75.0)),
+            units="m"),
     DemoRun("workcell-manual", "workcell.json", "KHI work cell: cart and RS007N base (CAD)",
             PlanRequest(waypoints=WORKCELL_TARGETS, mode="manual", preset="default", seed=7),
-            view=(38.0, -62.0)),
+            units="m"),
     DemoRun("paper75-manual", "paper75.json", "The paper's 75-point space (Figure 8a)",
             PlanRequest(points=(1, 50, 5, 25), mode="manual", preset="paper", seed=3)),
     DemoRun("paper75-auto", "paper75.json", "The paper's 75-point space (Figure 8b)",
@@ -143,7 +144,7 @@ def run_demo(out: Path, *, quick: bool = False, plots: bool = True, progress: bo
                 outer.set_postfix_str(f"pictures {item.key}")
                 files += plotting.plot_result(scene, grid, result, out,
                                               prefix=f"{item.scene_key}-", title=item.title,
-                                              view=item.view, world=world)
+                                              units=item.units or None, world=world)
                 outer.update(1)
             records.append({"key": item.key, "scene": item.scene, "title": item.title,
                             "request": request.to_doc(), "grid_seconds": grid_seconds,

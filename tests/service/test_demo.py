@@ -28,9 +28,9 @@ def test_demo_writes_every_file(demo):
         assert f"{run.key}.mcap" in names
         assert f"{run.scene_key}-space-{run.request.mode}.png" in names
         assert f"{run.scene_key}-ddiag-{run.request.mode}.png" in names
-    for scene_key in ("rs010n", "paper75"):
-        assert f"{scene_key}-tspddiag.png" in names
-    assert "workcell-tspddiag.png" not in names
+    assert "paper75-tspddiag.png" in names  # the paper's order colonies
+    # Held-Karp solves the default preset's order exactly: no colonies, no tspDdiag
+    assert "rs010n-tspddiag.png" not in names and "workcell-tspddiag.png" not in names
     for name in names:
         assert (out / name).stat().st_size > 0, name
     assert (out / "rs010n-space-manual.png").read_bytes().startswith(b"\x89PNG")

@@ -66,11 +66,12 @@ def test_space_has_top_and_side_views_and_the_tightest_point(tmp_path, rs010n, f
     titles = [ax.get_title() for ax in fig.axes[1:]]
     assert titles[0].startswith("top view") and titles[1].startswith("side view")
     suptitle = fig._suptitle.get_text()
-    clearance = f"{result['min_clearance']:.4g}"
-    assert f"min clearance {clearance}" in suptitle
+    clearance = plots.clearance_text(result["min_clearance"])
+    assert f"min clearance: {clearance}" in suptitle
     # the star, in each view, and named in the 3D legend with the certified clearance
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert f"tightest point (clearance {clearance})" in legend
+    assert f"tightest point: {clearance}" in legend or \
+        f"tightest point: clearance {clearance}" in legend
     assert "path hidden behind an obstacle (side views)" in legend
     for ax in fig.axes[1:]:
         stars = [c for c in ax.collections if isinstance(c, PathCollection) and
@@ -174,7 +175,8 @@ def test_ddiag_ticks_best_so_far_titles_and_flat_legs(tmp_path, figures):
     assert "2.31" not in ax_moving.get_title()
     # a flat leg is said, not drawn
     assert not ax_flat.get_lines()
-    assert any("first colony already found the grid optimum" in t for t in _texts(fig))
+    assert any("all 7 colonies found the grid optimum 2.0000 at once" in t
+               for t in _texts(fig))
     assert "smoothed, is 4.2100" in fig._suptitle.get_text()
 
 
