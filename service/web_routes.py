@@ -90,10 +90,33 @@ async def index(request: Request) -> Response:
     return _serve(request, WEB_DIR / "index.html")
 
 
+def example_requests() -> dict[str, dict[str, object]]:
+    """Per example file, the targets and request of its first ``antpath demo`` run:
+    ``targets`` (coordinates) or ``points`` (1-based movement points), ``mode``, ``end``,
+    ``closed``, ``preset``, ``seed``."""
+    from antpath.service.commands.demo import RUNS  # the demo's table, read on request
+
+    out: dict[str, dict[str, object]] = {}
+    for run in RUNS:
+        if run.scene in out:
+            continue
+        req = run.request
+        item: dict[str, object] = {"mode": req.mode, "end": req.end, "closed": req.closed,
+                                   "preset": req.preset, "seed": req.seed}
+        if req.waypoints is not None:
+            item["targets"] = [[float(v) for v in w] for w in req.waypoints]
+        elif req.points is not None:
+            item["points"] = [int(p) for p in req.points]
+        out[run.scene] = item
+    return out
+
+
 @web.get("/web/examples.json")
 async def examples_index() -> Response:
-    """The built-in example scenes: ``[{name, file}]`` for the page's example picker."""
-    items = [{"name": p.stem, "file": f"/web/examples/{p.name}"}
+    """The built-in example scenes for the page's example picker: ``[{name, file, ...}]``
+    with the demo's targets and request for each (:func:`example_requests`)."""
+    demo = example_requests()
+    items = [{"name": p.stem, "file": f"/web/examples/{p.name}", **demo.get(p.name, {})}
              for p in sorted(EXAMPLES_DIR.glob("*.json"))]
     return Response(json.dumps(items), media_type="application/json",
                     headers={"Cache-Control": "no-cache"})

@@ -372,6 +372,8 @@ def test_workbench_cancels_a_running_plan(session: Session) -> None:
     sid = s.page.evaluate("document.body.dataset.sceneId")
     grid = load_npz(io.BytesIO(httpx.get(f"{s.base}/scenes/{sid}/grid.npz").content))
     free = grid.points[grid.obs == 1]
+    assert s.tid("target-row").count() == 3  # the example's demo targets: replaced here
+    s.page.locator("#targets-clear").click()
     # the paper's solver in auto mode on 16 targets: 120 legs of 100 colonies, long enough
     targets = free[np.linspace(0, len(free) - 1, 16).astype(int)].tolist()
     for k, xyz in enumerate(targets):
@@ -390,3 +392,147 @@ def test_workbench_cancels_a_running_plan(session: Session) -> None:
     assert newest["status"] == "cancelled" and newest["request"]["preset"] == "paper"
     assert "planId" not in s.page.evaluate("Object.keys(document.body.dataset)")
     assert s.tid("plan-result").is_hidden()
+
+
+# ----------------------------------------------------------------------------- a new user
+
+
+def viewport_pixel(s: Session, pixels: np.ndarray, xyz: list[float]) -> np.ndarray:
+    """The viewport's colour (RGB) at the screen point of a world point."""
+    at = s.page.evaluate(f"window.antpath.view.screenOf({json.dumps(xyz)})")
+    box = s.tid("viewport").bounding_box()
+    assert at is not None and box is not None
+    return pixels[int(at[1] - box["y"]), int(at[0] - box["x"])]
+
+
+def test_paper75_example_shows_its_point_obstacles_and_loads_the_demo_targets(
+        session: Session) -> None:
+    from antpath.service.commands.demo import RUNS
+
+    s = session
+    s.tid("example-select").select_option(label="paper75")
+    s.wait("document.querySelectorAll('[data-testid=target-row]').length === 4")
+    assert not s.page.locator("#show-blocked").is_checked()
+    pixels = s.shot("paper75-example")
+    # the point obstacles are drawn before any build, without "show blocked cells"
+    doc = json.loads((Path(__file__).resolve().parents[2] / "service" / "examples"
+                      / "paper75.json").read_text())
+    scene = httpx.post(f"{s.base}/scenes", json=doc).json()
+    grid = load_npz(io.BytesIO(httpx.get(f"{s.base}/scenes/{scene['id']}/grid.npz").content))
+    blocked = grid.points[grid.obs == 0]
+    assert s.page.evaluate("window.antpath.view.pointObstacles()") == len(blocked) == 8
+    dark = [viewport_pixel(s, pixels, p.tolist()) for p in blocked]
+    assert sum(float(c.sum()) < 3 * 90 for c in dark) >= 6, dark  # drawn, dark, where they are
+    # the demo's targets for this scene (points 1, 50, 5, 25), preset and seed
+    run = next(r for r in RUNS if r.scene == "paper75.json")
+    want = [grid.points[p - 1].tolist() for p in run.request.points]
+    assert np.allclose(rows(s), want, atol=1e-9)
+    assert s.tid("preset-select").input_value() == run.request.preset == "paper"
+    assert s.tid("seed-input").input_value() == str(run.request.seed)
+    s.tid("example-select").select_option(label="rs010n")
+    s.wait("document.querySelectorAll('[data-testid=target-row]').length === 4 && "
+           "window.antpath.targets.values()[0][0] === 0.425")
+    rs = next(r for r in RUNS if r.scene == "rs010n.json")
+    assert np.allclose(rows(s), rs.request.waypoints, atol=1e-12)
+    s.shot("rs010n-example")
+
+
+def test_fit_to_meshes_keeps_the_pitch_typed(session: Session) -> None:
+    s = session
+    s.tid("upload-input").set_input_files(str(MESH))
+    s.wait("document.querySelectorAll('[data-testid=mesh-row]').length === 1")
+    s.tid("pitch-input").fill("0.03")
+    s.page.locator("#fit-workspace").click()
+    assert s.tid("pitch-input").input_value() == "0.03"
+    lo = np.array([float(s.page.locator(f"#ws-min-{a}").input_value()) for a in "xyz"])
+    hi = np.array([float(s.page.locator(f"#ws-max-{a}").input_value()) for a in "xyz"])
+    cells = (hi - lo) / 0.03
+    assert np.allclose(cells, np.round(cells), atol=1e-6), cells  # the box is rounded
+    mesh = s.page.evaluate("(() => { const b = window.antpath.view.bounds().makeEmpty();"
+                           " for (const m of window.antpath.scenes.meshes) b.expandByObject"
+                           "(m.object); return [b.min.toArray(), b.max.toArray()]; })()")
+    assert np.all(lo <= np.array(mesh[0]) + 1e-9) and np.all(hi >= np.array(mesh[1]) - 1e-9)
+    s.tid("build-scene").click()
+    s.wait("document.querySelector('#status').textContent === 'scene built'")
+    scene = httpx.get(f"{s.base}/scenes/{s.page.evaluate('document.body.dataset.sceneId')}")
+    assert np.allclose(scene.json()["pitch"], 0.03, rtol=1e-9)
+    s.shot("fitted")
+
+
+def test_the_scene_line_describes_an_opened_recording(session: Session, server: str,
+                                                      tmp_path: Path) -> None:
+    s = session
+    mesh = httpx.post(f"{server}/meshes", params={"filename": MESH.name},
+                      content=MESH.read_bytes()).json()
+    doc = {"workspace": {"min": [-0.2, -0.35, 0.0], "max": [0.2, 0.2, 0.3]}, "pitch": 0.05,
+           "tool": {"sphere": 0.01}, "obstacles": [{"mesh_id": mesh["id"]}]}
+    scene = httpx.post(f"{server}/scenes", json=doc).json()
+    plan = httpx.post(f"{server}/plans", params={"wait": 120}, json={
+        "scene_id": scene["id"], "waypoints": [[-0.18, -0.33, 0.28], [0.18, 0.18, 0.05]],
+        "seed": 5}).json()
+    run = tmp_path / "other.mcap"
+    run.write_bytes(httpx.get(f"{server}/runs/{plan['id']}.mcap").content)
+    s.tid("example-select").select_option(label="paper75")
+    s.wait("document.querySelectorAll('[data-testid=target-row]').length === 4")
+    s.tid("build-scene").click()
+    s.wait("document.querySelector('#status').textContent === 'scene built'")
+    assert "5 × 5 × 3 cells" in s.page.locator("#scene-info").inner_text()
+    s.tid("replay-input").set_input_files(str(run))
+    s.wait("document.body.dataset.replay")
+    line = s.page.locator("#scene-info").inner_text()
+    assert "recording" in line and scene["cells_xyz"] and \
+        " × ".join(map(str, scene["cells_xyz"])) in line, line
+    from antpath.service.replay import read_run
+
+    assert read_run(run).scene_hash[:12] in line and "5 × 5 × 3" not in line
+    assert "1 mesh" in line
+    s.shot("recording-scene-line")
+
+
+def test_axis_triad_and_scale_bar(session: Session) -> None:
+    s = session
+    s.tid("example-select").select_option(label="rs010n")
+    s.wait("document.querySelectorAll('[data-testid=target-row]').length === 4")
+    pixels = s.shot("triad-scale")
+    labels = s.page.locator("#axis-triad .axis")
+    assert labels.all_inner_texts() == ["x", "y", "z"]
+    assert all(label.is_visible() for label in labels.all())
+    # three coloured arrows in the corner: red x, green y, blue z
+    corner = pixels[-110:, :110].reshape(-1, 3)
+    red = ((corner[:, 0] > 170) & (corner[:, 1] < 110) & (corner[:, 2] < 110)).sum()
+    green = ((corner[:, 1] > 130) & (corner[:, 0] < 110) & (corner[:, 2] < 130)).sum()
+    blue = ((corner[:, 2] > 170) & (corner[:, 0] < 110) & (corner[:, 1] < 150)).sum()
+    assert min(red, green, blue) > 20, (red, green, blue)
+
+    def bar() -> tuple[float, float, float]:
+        text = s.page.locator("#scale-bar .label").inner_text()
+        width = s.page.locator("#scale-bar .bar").bounding_box()["width"]
+        return float(text.split()[0]), width, s.page.evaluate("window.antpath.view.unitsPerPixel()")
+
+    length, width, per_px = bar()
+    mantissa = length / 10 ** np.floor(np.log10(length))
+    assert round(mantissa, 9) in (1.0, 2.0, 5.0), length
+    assert 30 <= width <= 200 and abs(width * per_px - length) <= 0.03 * length
+    box = s.tid("viewport").bounding_box()
+    s.page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    for _ in range(6):
+        s.page.mouse.wheel(0, -200)
+        s.page.wait_for_timeout(60)
+    s.page.wait_for_timeout(300)
+    zoomed = bar()
+    assert zoomed[2] < per_px  # closer: fewer units per pixel, and the bar says so
+    assert abs(zoomed[1] * zoomed[2] - zoomed[0]) <= 0.03 * zoomed[0]
+    s.shot("triad-scale-zoomed")
+
+
+def test_an_error_under_its_field_does_not_repeat_the_field(session: Session) -> None:
+    s = session
+    s.tid("pitch-input").fill("0")
+    s.tid("build-scene").click()
+    s.wait("document.querySelector('[data-err=pitch]').textContent.length > 0")
+    api = httpx.post(f"{s.base}/scenes",
+                     json=s.page.evaluate("window.antpath.scenes.document()")).json()
+    assert api["field"] == "pitch" and api["detail"].startswith("pitch: ")
+    shown = s.page.locator("[data-err=pitch]").inner_text()
+    assert shown == api["detail"].removeprefix("pitch: "), shown
+    s.shot("pitch-error")

@@ -15,6 +15,16 @@ const targets = targetsPanel((values, visit) => view.setTargets(values, visit));
 
 scenes = new ScenePanel(view, {
   onChanged: () => { $('#scene-info').classList.toggle('stale', !!scenes?.built && scenes.dirty); },
+  // an example comes with the targets and request `antpath demo` plans in it
+  onExample: (ex, lattice) => {
+    const list = ex.targets || (lattice && ex.points ? ex.points.map((p) => lattice.point(p)) : null);
+    if (list) targets.set(list.map((p) => p.map((v) => Number(v.toPrecision(12)))));
+    for (const [id, key] of [['mode-select', 'mode'], ['end-select', 'end'], ['preset-select', 'preset']]) {
+      if (ex[key]) $(`#${id}`).value = ex[key];
+    }
+    if (ex.closed !== undefined) $('#closed-input').checked = !!ex.closed;
+    if (ex.seed !== undefined && ex.seed !== null) $('#seed-input').value = String(ex.seed);
+  },
 });
 
 // a click on an obstacle adds the nearest free point off its surface; elsewhere a point on

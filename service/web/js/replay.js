@@ -31,6 +31,12 @@ export class ReplayPanel {
       await this.scenes.loadRecorded(summary.scene, attachments);
       const cells = summary.grid_cells || summary.scene.cells;
       const lattice = new Lattice({ cells_xyz: cells, workspace: summary.scene.workspace });
+      // the scene line says which scene is shown now: the recording's (not built here yet)
+      const nm = this.scenes.meshes.length, np = this.scenes.primitives.length;
+      $('#scene-info').textContent = `recording's scene ${(summary.scene_hash || '').slice(0, 12)}: ` +
+        `${cells.join(' × ')} cells, ${nm} mesh${nm === 1 ? '' : 'es'}` +
+        (np ? `, ${np} other obstacle${np === 1 ? '' : 's'}` : '') +
+        `; pitch ${lattice.pitch.map((p) => num(p, 4)).join(' / ')}; not built here yet (Build scene or Plan builds it)`;
       const req = summary.request || {};
       const targets = req.waypoints || (req.points || []).map((p) => lattice.point(p));
       this.targets.set(targets);

@@ -23,11 +23,19 @@ export function occupancy(stored, cells) {
   return out;
 }
 
+// a multiple of `step` at or below (floor) / above (ceil) x, written without float noise
+const snap = (x, step, up) => {
+  const k = (up ? Math.ceil : Math.floor)(x / step + (up ? -1e-9 : 1e-9));
+  return Number((k * step).toPrecision(12));
+};
+
 export class ScenePanel {
-  constructor(view, { onBuilt, onChanged }) {
+  constructor(view, { onBuilt, onChanged, onExample }) {
     this.view = view;
     this.onBuilt = onBuilt;
     this.onChanged = onChanged;
+    this.onExample = onExample;  // (example {name, file, targets|points, mode, ...}, lattice)
+    this.examples = [];
     this.meshes = [];          // {key, id, filename, format, data, object, position, rotation_deg, scale}
     this.primitives = [];      // box / sphere / cylinder / points obstacles of an example or recording
     this.toolBox = null;       // a box tool from a document (the form edits sphere tools)
@@ -56,6 +64,7 @@ export class ScenePanel {
     $('#pitch-input').addEventListener('input', () => { $('#cells-input').value = ''; });
     $('#cells-input').addEventListener('input', () => { if ($('#cells-input').value.trim()) $('#pitch-input').value = ''; });
     api.examples().then((list) => {
+      this.examples = list;
       for (const ex of list) $('#example-select').append(el('option', { value: ex.file, text: ex.name }));
     }).catch(() => {});
   }
@@ -170,6 +179,9 @@ export class ScenePanel {
       this.renderMeshTable();
       this.changed();
       this.view.fit();
+      // the demo's targets (and request) for this scene, as `antpath demo` plans it
+      const meta = this.examples.find((ex) => ex.file === url);
+      if (meta) this.onExample?.(meta, this.formLattice());
       setStatus('example loaded: build the scene');
     } catch (exc) {
       showError(exc.field, exc.detail || exc.message, 'scene');
@@ -180,6 +192,7 @@ export class ScenePanel {
   // a recorded scene (canonical document) with its meshes from the recording's attachments
   async loadRecorded(doc, attachments) {
     this.reset();
+    $('#example-select').value = '';   // the recording's scene, not the example's
     const obs = doc.obstacles || [];
     for (let i = 0; i < obs.length; i++) {
       const ob = obs[i];
@@ -208,6 +221,7 @@ export class ScenePanel {
     // a path belongs to the scene it was planned in
     this.view.setPaths(null, null);
     $('#plan-result').hidden = true;
+    $('#scene-info').textContent = '';
     delete document.body.dataset.planId;
     delete document.body.dataset.sceneId;
   }
@@ -222,6 +236,7 @@ export class ScenePanel {
     $('#tool-radius-input').value = tool.sphere !== undefined ? String(tool.sphere) : '';
     this.toolBox = tool.box || null;
     $('#connectivity-select').value = doc.connectivity || '26';
+    this.view.setUnits(doc.units || '');
     const [lo, hi] = [doc.workspace.min[2], doc.workspace.max[2]];
     $('#plane-z').value = String(num((lo + hi) / 2, 4));
     this.view.setPlane(Number($('#plane-z').value));
@@ -254,13 +269,33 @@ export class ScenePanel {
     $('#primitive-list').textContent = prim.length ? `+ ${prim.length} primitive obstacle(s): ${prim.join(', ')}` : '';
   }
 
+  // the lattice of the form as it stands (the built scene's once built): cells given, or
+  // max(1, round(extent / pitch)) per axis as geometry.scene does; null when incomplete
+  formLattice() {
+    if (this.built && !this.dirty && this.lattice) return this.lattice;
+    const lo = vec('ws-min'), hi = vec('ws-max');
+    let cells = $('#cells-input').value.trim().split(/[\s,x×]+/).filter(Boolean).map(Number);
+    if (cells.length !== 3) {
+      const pitch = Number($('#pitch-input').value);
+      if (!(pitch > 0)) return null;
+      cells = [0, 1, 2].map((k) => Math.max(1, Math.round((hi[k] - lo[k]) / pitch)));
+    }
+    if (!cells.every((c) => Number.isInteger(c) && c > 0) || !lo.every((v, k) => hi[k] > v)) return null;
+    if (cells[0] * cells[1] * cells[2] > 2e8) return null;
+    return new Lattice({ cells_xyz: cells, workspace: { min: lo, max: hi } });
+  }
+
   refreshView() {
     this.view.setMeshes(this.meshes.map((m) => m.object));
-    this.view.setPrimitives(this.primitives);
+    // point obstacles are drawn on the lattice's cells: visible before any build
+    this.view.setPrimitives(this.primitives, this.primitives.some((o) => o.points !== undefined)
+      ? this.formLattice() : null);
     this.view.setWorkspace(vec('ws-min'), vec('ws-max'));
   }
 
-  // the workspace box around the placed meshes, with a margin
+  // the workspace box around the placed meshes, with a margin, rounded outwards to whole
+  // cells of the pitch the user typed (kept as typed); without a pitch, one that gives about
+  // 50 cells along the longest side
   fitWorkspace() {
     if (!this.meshes.length) return;
     this.view.setMeshes(this.meshes.map((m) => m.object));
@@ -268,16 +303,18 @@ export class ScenePanel {
     for (const m of this.meshes) box.expandByObject(m.object);
     const size = box.getSize(box.min.clone());
     const margin = Math.max(size.x, size.y, size.z) * 0.15 + this.toolRadius;
-    // no margin below: meshes usually stand on the floor, and the tool does not go under it
-    setVec('ws-min', [box.min.x - margin, box.min.y - margin, box.min.z]);
-    setVec('ws-max', [box.max.x + margin, box.max.y + margin, box.max.z + margin]);
-    const pitch = Number($('#pitch-input').value);
-    const cells = [size.x + 2 * margin, size.y + 2 * margin, size.z + margin].map((s) => s / (pitch || 1));
-    if (!(pitch > 0) || cells[0] * cells[1] * cells[2] > 2e6) {
-      // a pitch that keeps the grid near 50 cells along the longest side
-      $('#pitch-input').value = String(Number(((Math.max(size.x, size.y, size.z) + 2 * margin) / 50).toPrecision(2)));
-      $('#cells-input').value = '';
+    let pitch = Number($('#pitch-input').value);
+    if (!(pitch > 0)) {
+      pitch = Number(((Math.max(size.x, size.y, size.z) + 2 * margin) / 50).toPrecision(2));
+      $('#pitch-input').value = String(pitch);
     }
+    $('#cells-input').value = '';
+    // no margin below: meshes usually stand on the floor, and the tool does not go under it
+    const lo = [box.min.x - margin, box.min.y - margin, box.min.z];
+    const hi = [box.max.x + margin, box.max.y + margin, box.max.z + margin];
+    const put = (prefix, v) => ['x', 'y', 'z'].forEach((a, k) => { $(`#${prefix}-${a}`).value = String(v[k]); });
+    put('ws-min', lo.map((v) => snap(v, pitch, false)));
+    put('ws-max', hi.map((v) => snap(v, pitch, true)));
     this.changed();
     this.view.fit();
   }
@@ -301,6 +338,7 @@ export class ScenePanel {
       setStatus('loading the occupancy…', true);
       const obs = await readNpzArray((range) => api.gridRange(scene.id, range), 'obs');
       this.lattice = new Lattice(scene, occupancy(obs.data, scene.grid.cells));
+      this.refreshView();
       this.showBlocked();
       setStatus('scene built');
       this.onBuilt?.(scene);

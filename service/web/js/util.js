@@ -40,7 +40,9 @@ export function showError(field, message, fallback) {
     }
   }
   best = best || slots.find((s) => s.dataset.err === fallback) || slots[0];
-  best.textContent = message;
+  // under its own field the message need not name it again ("pitch: pitch: ..." otherwise)
+  const own = field && best.dataset.err === field && message.startsWith(`${field}: `);
+  best.textContent = own ? message.slice(field.length + 2) : message;
   for (const input of $$('[data-field]')) if (field && input.dataset.field === field) input.classList.add('bad');
   return best;
 }

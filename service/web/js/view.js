@@ -9,7 +9,37 @@ import { OBJLoader } from '../vendor/three/OBJLoader.js';
 import { PLYLoader } from '../vendor/three/PLYLoader.js';
 
 const COLORS = { mesh: 0x8a94a6, primitive: 0x9aa5b8, workspace: 0x475467, plane: 0x1f6feb,
-  blocked: 0xb42318, target: 0x0f172a, smooth: 0xe11d48, grid: 0x2563eb, minclear: 0xf59e0b };
+  blocked: 0xb42318, target: 0x0f172a, smooth: 0xe11d48, grid: 0x2563eb, minclear: 0xf59e0b,
+  points: 0x1d2433 };
+// the axis triad in the lower left corner (CSS pixels) and its arrows' colours: x, y, z
+const TRIAD_PX = 96;
+const AXES = [['x', [1, 0, 0], 0xd62728], ['y', [0, 1, 0], 0x2ca02c], ['z', [0, 0, 1], 0x1f5fd6]];
+// the scale bar aims at about this many pixels (then rounds to 1, 2 or 5 x 10^k units)
+const SCALE_PX = 110;
+
+// point numbers of a `points` obstacle: a list, or {from, to} inclusive (1-based)
+export function pointNumbers(spec) {
+  if (Array.isArray(spec)) return spec.map(Number);
+  if (spec && Number.isFinite(spec.from) && Number.isFinite(spec.to)) {
+    const out = [];
+    for (let p = spec.from; p <= spec.to && out.length < 1_000_000; p++) out.push(p);
+    return out;
+  }
+  return [];
+}
+
+// an arrow of the triad: a shaft and a cone along `dir`, unlit (one flat colour)
+function triadArrow(dir, color) {
+  const material = new THREE.MeshBasicMaterial({ color });
+  const shaft = new THREE.Mesh(new THREE.CylinderGeometry(0.055, 0.055, 0.72, 12), material);
+  shaft.position.y = 0.36;
+  const head = new THREE.Mesh(new THREE.ConeGeometry(0.15, 0.3, 16), material);
+  head.position.y = 0.87;
+  const arrow = new THREE.Group();
+  arrow.add(shaft, head);
+  arrow.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), new THREE.Vector3(...dir));
+  return arrow;
+}
 
 // an Object3D of a mesh file (STL, OBJ or PLY bytes)
 export function meshObject(format, data) {
@@ -64,7 +94,7 @@ function primitiveObject(ob) {
     m.position.set(...c.center);
     return m;
   }
-  return null;   // points obstacles show as blocked cells
+  return null;   // points obstacles: drawn by View.setPrimitives on the lattice's cells
 }
 
 // cylinders along a polyline (WebGL lines are one pixel wide)
@@ -123,6 +153,10 @@ export class View {
       this.scene.add(this.layers[k]);
     }
     this.labels = [];        // [{pos: Vector3, el}]
+    this.units = '';         // the scene's length unit when it states one ("m", "mm")
+    this.pointCount = 0;
+    this._triad();
+    this._scaleBar();
     this.marker = 0.01;
     this.planeZ = 0;
     this.renders = 0;
@@ -147,6 +181,8 @@ export class View {
     requestAnimationFrame(() => {
       this._pending = false;
       this.renderer.render(this.scene, this.camera);
+      this._renderTriad();
+      this._updateScaleBar();
       this.renders++;
       this._placeLabels();
       document.body.dataset.renders = String(this.renders);
@@ -167,10 +203,111 @@ export class View {
     this.render();
   }
 
-  setPrimitives(obstacles) {
+  // obstacles: the scene document's box / sphere / cylinder / points entries; lattice (a
+  // grid.js Lattice of the form or of the built scene) places the point obstacles' cells
+  setPrimitives(obstacles, lattice = null) {
     this._clear('primitives');
-    for (const ob of obstacles) { const o = primitiveObject(ob); if (o) this.layers.primitives.add(o); }
+    const points = [];
+    for (const ob of obstacles) {
+      if (ob.points !== undefined) { points.push(...pointNumbers(ob.points)); continue; }
+      const o = primitiveObject(ob);
+      if (o) this.layers.primitives.add(o);
+    }
+    const n = lattice ? points.filter((p) => p >= 1 && p <= lattice.n).length : 0;
+    this.pointCount = n;
+    if (n) {
+      // dark cubes on the blocked movement points (the paper's Figure 7 draws them black)
+      const size = Math.min(...lattice.pitch) * 0.5;
+      const cubes = new THREE.InstancedMesh(new THREE.BoxGeometry(size, size, size),
+        new THREE.MeshLambertMaterial({ color: COLORS.points }), n);
+      const m = new THREE.Matrix4();
+      let i = 0;
+      for (const p of points) {
+        if (p < 1 || p > lattice.n) continue;
+        const c = lattice.point(p);
+        cubes.setMatrixAt(i++, m.makeTranslation(c[0], c[1], c[2]));
+      }
+      this.layers.primitives.add(cubes);
+    }
     this.render();
+  }
+
+  // how many point obstacles are drawn (for automation and the tests)
+  pointObstacles() { return this.pointCount; }
+
+  setUnits(units) { this.units = units || ''; this.render(); }
+
+  // scene units per screen pixel at the orbit centre (what the scale bar measures)
+  unitsPerPixel() {
+    const dist = this.camera.position.distanceTo(this.controls.target);
+    const h = Math.max(1, this.container.clientHeight);
+    return (2 * dist * Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2))) / h;
+  }
+
+  _triad() {
+    this.triadScene = new THREE.Scene();
+    this.triadCamera = new THREE.PerspectiveCamera(40, 1, 0.1, 20);
+    this.triadEl = document.createElement('div');
+    this.triadEl.id = 'axis-triad';
+    this.triadEl.style.width = `${TRIAD_PX}px`;
+    this.triadEl.style.height = `${TRIAD_PX}px`;
+    this.triadTips = [];
+    for (const [name, dir, color] of AXES) {
+      this.triadScene.add(triadArrow(dir, color));
+      const label = document.createElement('span');
+      label.className = `axis axis-${name}`;
+      label.textContent = name;
+      this.triadEl.append(label);
+      this.triadTips.push([new THREE.Vector3(...dir).multiplyScalar(1.22), label]);
+    }
+    this.container.append(this.triadEl);
+  }
+
+  // the triad seen from the main camera's direction, in the lower left corner
+  _renderTriad() {
+    const r = this.renderer, w = this.container.clientWidth, h = this.container.clientHeight;
+    const dir = this.camera.position.clone().sub(this.controls.target);
+    if (dir.lengthSq() === 0) return;
+    this.triadCamera.position.copy(dir.normalize().multiplyScalar(3.6));
+    this.triadCamera.up.copy(this.camera.up);
+    this.triadCamera.lookAt(0, 0, 0);
+    r.autoClear = false;
+    r.setScissorTest(true);
+    r.setViewport(0, 0, TRIAD_PX, TRIAD_PX);
+    r.setScissor(0, 0, TRIAD_PX, TRIAD_PX);
+    r.clearDepth();
+    r.render(this.triadScene, this.triadCamera);
+    r.setScissorTest(false);
+    r.setViewport(0, 0, w, h);
+    r.autoClear = true;
+    const v = new THREE.Vector3();
+    for (const [tip, label] of this.triadTips) {
+      v.copy(tip).project(this.triadCamera);
+      label.style.left = `${((v.x + 1) / 2) * TRIAD_PX}px`;
+      label.style.top = `${((1 - v.y) / 2) * TRIAD_PX}px`;
+    }
+  }
+
+  _scaleBar() {
+    this.scaleEl = document.createElement('div');
+    this.scaleEl.id = 'scale-bar';
+    this.scaleBarEl = document.createElement('div');
+    this.scaleBarEl.className = 'bar';
+    this.scaleLabelEl = document.createElement('span');
+    this.scaleLabelEl.className = 'label';
+    this.scaleEl.title = 'scale at the orbit centre (scene units)';
+    this.scaleEl.append(this.scaleBarEl, this.scaleLabelEl);
+    this.container.append(this.scaleEl);
+  }
+
+  // a round length (1, 2 or 5 x 10^k) near SCALE_PX pixels at the orbit centre's depth
+  _updateScaleBar() {
+    const perPx = this.unitsPerPixel();
+    if (!(perPx > 0) || !Number.isFinite(perPx)) return;
+    const raw = SCALE_PX * perPx, exp = 10 ** Math.floor(Math.log10(raw)), m = raw / exp;
+    const length = (m >= 5 ? 5 : m >= 2 ? 2 : 1) * exp;
+    this.scaleBarEl.style.width = `${length / perPx}px`;
+    this.scaleLabelEl.textContent = `${Number(length.toPrecision(3))}${this.units ? ` ${this.units}` : ''}`;
   }
 
   setWorkspace(min, max) {
