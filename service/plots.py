@@ -830,11 +830,11 @@ def _quiet_leg(leg: Mapping[str, Any], units: str) -> str | None:
         return None
     value = float(h[0])
     n = len(h)
-    every = f"all {n} colonies" if n > 1 else "the one colony"
+    every = f"every colony ({n})" if n > 1 else "the one colony"
     if optimum is not None and abs(value - optimum) <= 1e-9 * max(1.0, optimum):
-        return f"{head}: {every} found the grid optimum {length_text(optimum, units)} at once"
+        return f"{head}: grid optimum {length_text(optimum, units)}, found by {every}"
     above = "" if not optimum else f", {100 * (value / optimum - 1):.1f}% above the optimum"
-    return f"{head}: {every} found the same {length_text(value, units)}{above}"
+    return f"{head}: {length_text(value, units)} by {every}{above}"
 
 
 #: Most lines in the panel of legs without a curve (the rest are counted).

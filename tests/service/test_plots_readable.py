@@ -175,8 +175,7 @@ def test_ddiag_ticks_best_so_far_titles_and_flat_legs(tmp_path, figures):
     assert "2.31" not in ax_moving.get_title()
     # a flat leg is said, not drawn
     assert not ax_flat.get_lines()
-    assert any("all 7 colonies found the grid optimum 2.0000 at once" in t
-               for t in _texts(fig))
+    assert any("grid optimum 2.0000, found by every colony (7)" in t for t in _texts(fig))
     assert "smoothed, is 4.2100" in fig._suptitle.get_text()
 
 
