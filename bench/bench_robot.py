@@ -44,7 +44,7 @@ def _scene(model_name: str = "khi-rs013n") -> tuple[Any, Any, np.ndarray]:
     """The workcell example's obstacles and the arm placed before the cart."""
     from antpath.geometry.collision import World
     from antpath.geometry.robot.kinematics import pose_matrix
-    from antpath.service.scenefile import load_scene_file
+    from antpath.service.storage.scenefile import load_scene_file
 
     scene = load_scene_file(ROOT / "service" / "examples" / "workcell.json")
     base = pose_matrix(np.array([0.0, -1.05, 0.0]), np.zeros(3))

@@ -2,7 +2,7 @@
 
 1. Latency: POST /plans?wait on the paper's 75-point space (grid cached, manual mode, the
    paper's parameters, points 1 -> 50 as in Figure 8a) against the same plan in-process
-   (execute_plan with an in-memory recording; the world and grid already built). Target:
+   (plan_report(record=) with an in-memory recording; the world and grid already built). Target:
    ratio of medians <= 1.2.
 2. Load: 16 concurrent clients for a bounded time, each looping POST /plans?wait (the same
    plan) with a GET of the plan in between; errors counted, throughput reported.
@@ -166,7 +166,7 @@ def main() -> int:
             server.stop()
     print("scene: paper75 (75 points, 5x5x3, connectivity paper), points 1 -> 50, "
           "manual, preset paper (100 colonies x 40 ants), grid cached")
-    print(f"in-process execute_plan (with recording): median {t_rec * 1000:.1f} ms "
+    print(f"in-process plan_report (with recording): median {t_rec * 1000:.1f} ms "
           f"(plan_report without recording {t_plain * 1000:.1f} ms), {args.runs} runs, "
           "interleaved with the API runs")
     print(f"POST /plans?wait over loopback: median {t_api * 1000:.1f} ms, {args.runs} runs, "
