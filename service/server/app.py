@@ -55,6 +55,7 @@ class BodyLimit:
         self.app, self.limit = app, limit
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Pass an HTTP request on, answering 413 once its body exceeds the limit."""
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return

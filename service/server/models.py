@@ -47,6 +47,8 @@ class _In(BaseModel):
 
 
 class FieldError(BaseModel):
+    """One invalid field of a request and what is wrong with it."""
+
     field: str = Field(description="dotted path of the offending field, e.g. waypoints[1]")
     message: str
 
@@ -68,6 +70,8 @@ class Problem(BaseModel):
 
 
 class MeshOut(BaseModel):
+    """A stored mesh: its file, size, triangle count, bounds and loading repairs."""
+
     id: str = Field(description="the sha256 of the file (same bytes, same id)")
     sha256: str
     filename: str
@@ -82,6 +86,8 @@ class MeshOut(BaseModel):
 
 
 class MeshList(BaseModel):
+    """A page of meshes and the total count."""
+
     items: list[MeshOut]
     total: int
 
@@ -90,16 +96,22 @@ class MeshList(BaseModel):
 
 
 class WorkspaceIn(_In):
+    """The box the tool's centre may occupy: its min and max corners."""
+
     min: Vec3
     max: Vec3
 
 
 class ToolIn(_In):
+    """The tool swept along the path: a sphere or a box (default: a box of half a cell)."""
+
     sphere: NonNeg | None = Field(None, description="radius of a sphere tool")
     box: NonNegVec3 | None = Field(None, description="half-extents of a box tool")
 
 
 class MeshObstacleIn(_In):
+    """An uploaded mesh placed in the scene: scale, then rotation, then position."""
+
     mesh_id: Id = Field(description="id of an uploaded mesh (POST /meshes)")
     scale: Positive | PositiveVec3 = 1.0
     position: Vec3 = (0.0, 0.0, 0.0)
@@ -107,24 +119,34 @@ class MeshObstacleIn(_In):
 
 
 class BoxBody(_In):
+    """An axis-aligned box by its min and max corners."""
+
     min: Vec3
     max: Vec3
 
 
 class BoxObstacleIn(_In):
+    """A solid box obstacle."""
+
     box: BoxBody
 
 
 class SphereBody(_In):
+    """A sphere by its center and radius."""
+
     center: Vec3
     radius: NonNeg
 
 
 class SphereObstacleIn(_In):
+    """A solid sphere obstacle."""
+
     sphere: SphereBody
 
 
 class CylinderBody(_In):
+    """A cylinder centred on ``center``, of full length ``height`` along ``axis``."""
+
     center: Vec3
     radius: NonNeg
     height: NonNeg
@@ -132,6 +154,8 @@ class CylinderBody(_In):
 
 
 class CylinderObstacleIn(_In):
+    """A solid cylinder obstacle."""
+
     cylinder: CylinderBody
 
 
@@ -139,6 +163,8 @@ PointNumber = Annotated[int, Field(ge=1, le=2**53)]
 
 
 class PointRange(_In):
+    """The 1-based movement points ``from`` to ``to``, inclusive."""
+
     from_: PointNumber = Field(alias="from")
     to: PointNumber
 
@@ -146,6 +172,8 @@ class PointRange(_In):
 
 
 class PointsObstacleIn(_In):
+    """The paper's point obstacles: blocked 1-based movement points."""
+
     points: Annotated[list[PointNumber], Field(min_length=1, max_length=100_000)] | PointRange
 
 
@@ -201,10 +229,13 @@ class SceneIn(_In):
         return data
 
     def to_doc(self) -> dict[str, Any]:
+        """The scene document as JSON, by public field names, without unset fields."""
         return self.model_dump(mode="json", by_alias=True, exclude_none=True)
 
 
 class GridCounts(BaseModel):
+    """The grid's cell, free, blocked and edge counts."""
+
     cells: int
     free: int
     blocked: int
@@ -212,6 +243,8 @@ class GridCounts(BaseModel):
 
 
 class SceneOut(BaseModel):
+    """A stored scene: its grid's size, pitch and counts, its meshes and document."""
+
     id: str
     content_hash: str = Field(description="Scene.content_hash: the grid's cache key")
     cells_xyz: list[int] = Field(description="[nx, ny, nz]")
@@ -225,6 +258,8 @@ class SceneOut(BaseModel):
 
 
 class SceneList(BaseModel):
+    """A page of scenes and the total count."""
+
     items: list[SceneOut]
     total: int
 
@@ -309,6 +344,8 @@ PlanStatus = Literal["queued", "running", "done", "failed", "cancelled"]
 
 
 class LegProgress(BaseModel):
+    """A leg's progress: colonies done of the leg's colonies."""
+
     leg_index: int
     leg: list[int] = Field(description="[from, to], 0-based input indices")
     done: int = Field(description="colonies done")
@@ -316,6 +353,8 @@ class LegProgress(BaseModel):
 
 
 class StageProgress(BaseModel):
+    """An auto-mode stage's progress: items done of its total."""
+
     stage: Literal["matrix", "order", "legs"] = Field(
         description="auto mode: the leg matrix (rows), the order (colonies; total is the "
                     "limit, the stall stop usually ends it earlier), the legs of the tour")
@@ -324,6 +363,8 @@ class StageProgress(BaseModel):
 
 
 class Progress(BaseModel):
+    """A plan's progress: colonies done over all legs, per leg and per stage."""
+
     done: int = Field(description="colonies done over all legs")
     total: int | None = Field(description="colonies in all (null while unknown)")
     fraction: float | None
@@ -343,6 +384,8 @@ PlanResultOut = TypeAdapter(PlanDoc)
 
 
 class PlanOut(BaseModel):
+    """A plan: its status, progress, request, and its result once done."""
+
     id: str
     scene_id: str
     status: PlanStatus
@@ -357,6 +400,8 @@ class PlanOut(BaseModel):
 
 
 class PlanList(BaseModel):
+    """A page of plans and the total count."""
+
     items: list[PlanOut]
     total: int
 
@@ -365,6 +410,8 @@ class PlanList(BaseModel):
 
 
 class RunItem(BaseModel):
+    """A plan's recording: the request in brief, the file size and its URL."""
+
     id: str
     status: str
     scene_id: str
@@ -378,11 +425,15 @@ class RunItem(BaseModel):
 
 
 class RunList(BaseModel):
+    """A page of recordings and the total count."""
+
     items: list[RunItem]
     total: int
 
 
 class ReplayOut(BaseModel):
+    """A recording's summary and, when verified, the re-run's report."""
+
     summary: dict[str, Any]
     verify: dict[str, Any] | None = None
 
@@ -391,10 +442,14 @@ class ReplayOut(BaseModel):
 
 
 class Health(BaseModel):
+    """The service is up, with the size of its worker pool."""
+
     status: Literal["ok"]
     workers: int
 
 
 class Version(BaseModel):
+    """The package version and the API version."""
+
     version: str
     api: str

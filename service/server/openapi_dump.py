@@ -15,6 +15,7 @@ from typing import Any
 
 
 def spec() -> dict[str, Any]:
+    """The OpenAPI document of an app made on a throwaway data directory."""
     from antpath.service.server.app import create_app
 
     with tempfile.TemporaryDirectory() as d:
@@ -25,10 +26,12 @@ def spec() -> dict[str, Any]:
 
 
 def dumps(doc: dict[str, Any]) -> str:
+    """The document as the committed JSON text: sorted keys, 2-space indents, a final newline."""
     return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
 
 
 def main() -> int:
+    """Write the API's OpenAPI document to stdout; the exit code (0)."""
     sys.stdout.write(dumps(spec()))
     return 0
 

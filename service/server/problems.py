@@ -165,6 +165,7 @@ def _validation_errors(exc: RequestValidationError) -> list[dict[str, str]]:
 
 
 def problem_response(doc: dict[str, Any], headers: dict[str, str] | None = None) -> Response:
+    """A problem document as an ``application/problem+json`` response of its status."""
     return JSONResponse(doc, status_code=int(doc["status"]), media_type=PROBLEM_JSON,
                         headers=headers)
 

@@ -88,13 +88,16 @@ def _serve(request: Request, path: Path) -> Response:
 
 @web.get("/")
 async def index(request: Request) -> Response:
+    """The workbench page."""
     return _serve(request, WEB_DIR / "index.html")
 
 
 def example_requests() -> dict[str, dict[str, object]]:
-    """Per example file, the targets and request of its first ``antpath demo`` run:
+    """Per example file, the targets and request of its first ``antpath demo`` run.
+
     ``targets`` (coordinates) or ``points`` (1-based movement points), ``mode``, ``end``,
-    ``closed``, ``preset``, ``seed``."""
+    ``closed``, ``preset``, ``seed``.
+    """
     from antpath.service.cli.commands.demo import RUNS  # the demo's table, read on request
 
     out: dict[str, dict[str, object]] = {}
@@ -114,8 +117,11 @@ def example_requests() -> dict[str, dict[str, object]]:
 
 @web.get("/web/examples.json")
 async def examples_index() -> Response:
-    """The built-in example scenes for the page's example picker: ``[{name, file, ...}]``
-    with the demo's targets and request for each (:func:`example_requests`)."""
+    """The built-in example scenes for the page's example picker.
+
+    ``[{name, file, ...}]`` with the demo's targets and request for each
+    (:func:`example_requests`).
+    """
     demo = example_requests()
     items = [{"name": p.stem, "file": f"/web/examples/{p.name}", **demo.get(p.name, {})}
              for p in sorted(EXAMPLES_DIR.glob("*.json"))]
@@ -125,9 +131,11 @@ async def examples_index() -> Response:
 
 @web.get("/web/examples/{rel:path}")
 async def example_file(request: Request, rel: str) -> Response:
+    """One file of the built-in example scenes."""
     return _serve(request, _resolve(EXAMPLES_DIR, rel, EXAMPLE_SUFFIXES))
 
 
 @web.get("/web/{rel:path}")
 async def web_file(request: Request, rel: str) -> Response:
+    """One static file of the workbench (HTML, JS, CSS, SVG)."""
     return _serve(request, _resolve(WEB_DIR, rel, WEB_SUFFIXES))

@@ -25,6 +25,7 @@ async def upload_mesh(request: Request, store: StoreDep, response: Response,
                       filename: Annotated[str | None, Query(
                           max_length=255, description="file name of a raw upload")] = None,
                       ) -> MeshOut:
+    """Store an uploaded mesh once by its sha256: 201 when new, 200 when already stored."""
     name, data = await read_upload(request, filename)
     row, created = await asyncio.to_thread(ingest_mesh, store, name, data)
     response.status_code = 201 if created else 200
@@ -35,6 +36,7 @@ async def upload_mesh(request: Request, store: StoreDep, response: Response,
 @meshes.get("", operation_id="list_meshes", response_model=MeshList,
             responses=openapi_responses())
 async def list_meshes(store: StoreDep, limit: Limit = 100, offset: Offset = 0) -> MeshList:
+    """A page of the stored meshes, oldest first, and how many there are in all."""
     rows, total = store.list_meshes(limit, offset)
     return MeshList(items=[mesh_out(r) for r in rows], total=total)
 
@@ -42,6 +44,7 @@ async def list_meshes(store: StoreDep, limit: Limit = 100, offset: Offset = 0) -
 @meshes.get("/{mesh_id}", operation_id="get_mesh", response_model=MeshOut,
             responses=openapi_responses(404))
 async def get_mesh(store: StoreDep, mesh_id: IdPath) -> MeshOut:
+    """One stored mesh: its file name, format, size, triangle count and bounds."""
     return mesh_out(store.get_mesh(mesh_id))
 
 
@@ -50,6 +53,7 @@ async def get_mesh(store: StoreDep, mesh_id: IdPath) -> MeshOut:
                              "description": "the file, byte for byte"},
                        **openapi_responses(404)})
 async def get_mesh_file(store: StoreDep, mesh_id: IdPath) -> Response:
+    """The mesh's file, byte for byte as it was uploaded."""
     row = store.get_mesh(mesh_id)
     path = store.mesh_path(row.id, row.format)
     if not path.is_file():
@@ -62,5 +66,6 @@ async def get_mesh_file(store: StoreDep, mesh_id: IdPath) -> Response:
 @meshes.delete("/{mesh_id}", operation_id="delete_mesh", status_code=204,
                response_class=Response, responses=openapi_responses(404, 409))
 async def delete_mesh(store: StoreDep, mesh_id: IdPath) -> Response:
+    """Delete a mesh and its file (409 while a scene uses it)."""
     store.delete_mesh(mesh_id)
     return Response(status_code=204)

@@ -17,10 +17,12 @@ misc = APIRouter(tags=["service"])
 @misc.get("/healthz", operation_id="healthz", response_model=Health,
           responses=openapi_responses())
 async def healthz(jobs: JobsDep) -> Health:
+    """Liveness: the service answers, with the size of its worker pool."""
     return Health(status="ok", workers=jobs.workers)
 
 
 @misc.get("/version", operation_id="version", response_model=Version,
           responses=openapi_responses())
 async def version() -> Version:
+    """The service's package version and the API version."""
     return Version(version=__version__, api=API_VERSION)

@@ -35,11 +35,13 @@ from antpath.service.storage.store import MeshRow, PlanRow, SceneRow, Store, wri
 
 
 def mesh_out(row: MeshRow) -> MeshOut:
+    """The API model of a stored mesh row."""
     return MeshOut(id=row.id, sha256=row.id, filename=row.filename, format=row.format,  # type: ignore[arg-type]
                    size=row.size, created_at=row.created, **row.summary)
 
 
 def scene_out(row: SceneRow) -> SceneOut:
+    """The API model of a stored scene row (its grid's counts and the document)."""
     g = row.grid
     return SceneOut(id=row.id, content_hash=row.content_hash, cells_xyz=g["cells_xyz"],
                     connectivity=g["connectivity"], pitch=g["pitch"], workspace=g["workspace"],
@@ -48,6 +50,7 @@ def scene_out(row: SceneRow) -> SceneOut:
 
 
 def plan_out(row: PlanRow) -> PlanOut:
+    """The API model of a stored plan row; ``result`` only once the plan is done."""
     progress = row.progress or {"done": 0, "total": None, "fraction": 0.0, "legs": [],
                                 "tsp": None}
     return PlanOut(id=row.id, scene_id=row.scene_id, status=row.status,  # type: ignore[arg-type]
@@ -108,6 +111,7 @@ def ingest_mesh(store: Store, name: str, data: bytes) -> tuple[MeshRow, bool]:
 
 
 def path_lines(row: PlanRow, *, csv: bool) -> str:
+    """A finished plan's path as text, one line per path point (``x y z`` or CSV)."""
     if row.status != "done" or not row.result:
         raise Conflict(f"plan {row.id} is {row.status}; its path exists once it is done",
                        field="plan_id")
@@ -120,6 +124,7 @@ def path_lines(row: PlanRow, *, csv: bool) -> str:
 
 
 def pre_txt_file(store: Store, jobs: Jobs, row: SceneRow) -> Path:
+    """The scene's paper pre-processor file, written once into the grid cache."""
     path = store.pre_txt_path(row.content_hash)
     if not path.exists():
         grid = jobs.grid(row.content_hash)
@@ -135,6 +140,7 @@ def pre_txt_file(store: Store, jobs: Jobs, row: SceneRow) -> Path:
 
 
 def run_item(store: Store, row: PlanRow) -> RunItem:
+    """The API model of a plan's recording (its request in brief, file size, URL)."""
     req = row.request
     targets = req.get("waypoints") or req.get("points") or []
     return RunItem(id=row.id, status=row.status, scene_id=row.scene_id, mode=req.get("mode"),

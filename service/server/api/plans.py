@@ -24,6 +24,7 @@ async def create_plan(jobs: JobsDep, response: Response, body: PlanIn,  # type: 
                       wait: Annotated[float, Query(ge=0, le=600, allow_inf_nan=False,
                                                    description="seconds to wait")] = 0.0,
                       ) -> PlanOut:
+    """Validate a plan request and queue it: 202 while it runs, 201 once final within ``wait``."""
     row = await jobs.submit_plan(body)
     if wait > 0:
         row = await jobs.wait(row.id, wait)
@@ -35,6 +36,7 @@ async def create_plan(jobs: JobsDep, response: Response, body: PlanIn,  # type: 
 @plans.get("", operation_id="list_plans", response_model=PlanList,
            responses=openapi_responses())
 async def list_plans(store: StoreDep, limit: Limit = 50, offset: Offset = 0) -> PlanList:
+    """A page of the plans, newest first, and how many there are in all."""
     rows, total = store.list_plans(limit, offset)
     return PlanList(items=[plan_out(r) for r in rows], total=total)
 
@@ -42,6 +44,7 @@ async def list_plans(store: StoreDep, limit: Limit = 50, offset: Offset = 0) -> 
 @plans.get("/{plan_id}", operation_id="get_plan", response_model=PlanOut,
            responses=openapi_responses(404))
 async def get_plan(store: StoreDep, plan_id: IdPath) -> PlanOut:
+    """One plan: its status, progress, request, and the result once done."""
     return plan_out(store.get_plan(plan_id))
 
 
@@ -50,6 +53,7 @@ async def get_plan(store: StoreDep, plan_id: IdPath) -> PlanOut:
               responses={202: {"model": PlanOut, "description": "cancel requested"},
                          **openapi_responses(404)})
 async def cancel_plan(jobs: JobsDep, response: Response, plan_id: IdPath) -> PlanOut:
+    """Ask a plan to stop: 202 while the cancel is pending, 200 once it is final."""
     row = jobs.cancel(plan_id)
     response.status_code = 200 if row.status in FINAL_STATUSES else 202
     return plan_out(row)
@@ -61,6 +65,7 @@ async def cancel_plan(jobs: JobsDep, response: Response, plan_id: IdPath) -> Pla
                             "description": "one `x y z` line per path point"},
                       **openapi_responses(404, 409)})
 async def get_plan_waypoints_txt(store: StoreDep, plan_id: IdPath) -> PlainTextResponse:
+    """A finished plan's path as text, one ``x y z`` line per path point."""
     return PlainTextResponse(path_lines(store.get_plan(plan_id), csv=False))
 
 
@@ -70,5 +75,6 @@ async def get_plan_waypoints_txt(store: StoreDep, plan_id: IdPath) -> PlainTextR
                             "description": "header x,y,z,point, one row per path point"},
                       **openapi_responses(404, 409)})
 async def get_plan_waypoints_csv(store: StoreDep, plan_id: IdPath) -> PlainTextResponse:
+    """A finished plan's path as CSV: header ``x,y,z,point``, one row per path point."""
     return PlainTextResponse(path_lines(store.get_plan(plan_id), csv=True),
                              media_type="text/csv")

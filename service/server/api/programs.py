@@ -69,6 +69,7 @@ async def get_plan_program(
         max_length=300, description="J1,...,J6 degrees to start and end at")] = None,
     part: Annotated[int, Query(ge=1, le=10_000, description="file of a paged program")] = 1,
 ) -> PlainTextResponse:
+    """A finished plan as a program (one file of it) for the chosen controller."""
     row = store.get_plan(plan_id)
     if row.status != "done" or not row.result:
         raise Conflict(f"plan {row.id} is {row.status}; its program exists once it is done",

@@ -28,6 +28,7 @@ runs = APIRouter(prefix="/runs", tags=["runs"])
 @runs.get("", operation_id="list_runs", response_model=RunList,
           responses=openapi_responses())
 async def list_runs(store: StoreDep, limit: Limit = 50, offset: Offset = 0) -> RunList:
+    """A page of the finished plans' MCAP recordings, newest first, and how many there are."""
     rows, total = store.list_runs(limit, offset)
     return RunList(items=[run_item(store, r) for r in rows], total=total)
 
@@ -37,6 +38,7 @@ async def list_runs(store: StoreDep, limit: Limit = 50, offset: Offset = 0) -> R
            openapi_extra=UPLOAD_BODY, responses=openapi_responses(400, 413))
 async def replay_run(request: Request, jobs: JobsDep, max_ant_walks: MaxAntWalks,
                      verify: bool = False) -> ReplayOut:
+    """The summary of an uploaded MCAP recording, and with ``verify`` its re-run's report."""
     _, data = await read_upload(request, "run.mcap")
     summary = await asyncio.to_thread(replay_summary, data, verify, max_ant_walks)
     report = await jobs.verify(data) if verify else None
@@ -48,6 +50,7 @@ async def replay_run(request: Request, jobs: JobsDep, max_ant_walks: MaxAntWalks
                            "description": "the plan's MCAP recording"},
                      **openapi_responses(404)})
 async def get_run_recording(store: StoreDep, plan_id: IdPath) -> Response:
+    """A plan's MCAP recording file (404 until the plan has written one)."""
     row = store.get_plan(plan_id)
     path = store.run_path(row.id)
     if not path.exists():
