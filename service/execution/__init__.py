@@ -1,4 +1,6 @@
-"""Where plans run: ``planning`` (validate and run one plan), the API's job manager
+"""Where plans run.
+
+``planning`` (validate and run one plan), the API's job manager
 (``jobs``), the code that runs in a worker (``worker``), the executors (local processes,
 Dask), batches, sweeps, progress and the warm-up.
 """

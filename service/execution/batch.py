@@ -150,6 +150,17 @@ def _done_prefix(path: Path, jobs: list[Job]) -> int:
 
 @dataclass
 class BatchReport:
+    """What a batch did: jobs read, skipped (already in the results), done, failed.
+
+    Attributes
+    ----------
+    jobs, skipped, done, failed : int
+        Jobs in the file; of them, those already in the results file (a resumed batch),
+        those that succeeded and those that failed in this run.
+    results : Path
+        The results file (JSON lines).
+    """
+
     jobs: int
     skipped: int
     done: int

@@ -95,8 +95,10 @@ def _call_dask(fn: Callable[..., Any], key: str, value: Any, *args: Any) -> Any:
 
 
 def exit_with_parent(parent: int) -> None:
-    """Pool initializer: a worker exits as soon as the process that started it is gone
-    (killed with SIGKILL, say), instead of finishing its task for nobody."""
+    """Pool initializer: a worker exits as soon as the process that started it is gone.
+
+    Gone, say, killed with SIGKILL: the worker does not finish its task for nobody.
+    """
 
     def watch() -> None:
         while True:
@@ -119,9 +121,11 @@ class Executor:
     workers = 1
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
+        """Run ``fn(*args)`` on a worker; the future of its result."""
         raise NotImplementedError
 
     def share(self, key: str, value: Any) -> Shared:
+        """Hand ``value`` out once under ``key`` for tasks of :meth:`submit_shared`."""
         raise NotImplementedError
 
     def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
@@ -134,6 +138,7 @@ class Executor:
         return fut.cancel()
 
     def worker_pids(self) -> list[int]:
+        """The process ids of the live workers."""
         raise NotImplementedError
 
     def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
@@ -141,9 +146,11 @@ class Executor:
         raise NotImplementedError
 
     def close(self, timeout: float = 10.0) -> None:
+        """Cancel queued tasks, stop the workers (waiting up to ``timeout`` seconds)."""
         raise NotImplementedError
 
     def describe(self) -> str:
+        """One line naming the executor and its worker count."""
         return f"{self.kind} ({self.workers} workers)"
 
 
@@ -235,7 +242,9 @@ class LocalExecutor(Executor):
 
     def _dispatch(self) -> None:
         """Queued tasks to idle workers; start workers for the rest (under the lock).
-        Closing: idle workers are told to exit."""
+
+        Closing: idle workers are told to exit.
+        """
         if self._closed:
             for slot in self._slots:
                 if slot.proc is not None and slot.task is None:
@@ -254,6 +263,7 @@ class LocalExecutor(Executor):
                     self._send(slot, self._queue.popleft())
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
+        """Queue ``fn(*args)`` for the next idle worker; the future of its result."""
         fut: cf.Future[Any] = cf.Future()
         with self._lock:
             if self._closed:
@@ -333,6 +343,7 @@ class LocalExecutor(Executor):
     # ---------------------------------------------------------- the seam
 
     def cancel(self, fut: cf.Future[Any]) -> bool:
+        """Drop a task still queued; True when it will not run."""
         tid = getattr(fut, "_antpath_tid", None)
         with self._lock:
             if tid is None or tid not in self._tasks or tid not in self._queue:
@@ -342,6 +353,7 @@ class LocalExecutor(Executor):
         return fut.cancel()
 
     def share(self, key: str, value: Any) -> Shared:
+        """Pickle ``value`` once to a temporary file the workers read (and cache)."""
         if key not in self._shared:
             if self._dir is None:
                 self._dir = Path(tempfile.mkdtemp(prefix="antpath-shared-"))
@@ -353,17 +365,21 @@ class LocalExecutor(Executor):
 
     def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
                       ) -> cf.Future[Any]:
+        """``fn(value, *args)`` on a worker, which loads ``value`` from its file once."""
         return self.submit(_call_local, fn, shared.key, shared.ref, *args)
 
     def worker_pids(self) -> list[int]:
+        """The process ids of the live worker processes."""
         with self._lock:
             return [s.proc.pid for s in self._slots if s.proc is not None and s.proc.is_alive()]
 
     def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
+        """``fn(*args)`` as one task per worker slot (warm-up); their results."""
         futs = [self.submit(fn, *args) for _ in range(self.workers)]
         return [f.result() for f in futs]
 
     def close(self, timeout: float = 10.0) -> None:
+        """Cancel queued tasks, let the workers finish, kill those still busy after ``timeout``."""
         with self._lock:
             self._closed = True
             queued = [self._tasks.pop(t) for t in list(self._queue) if t in self._tasks]
@@ -431,8 +447,11 @@ class DaskExecutor(Executor):
 
     @property
     def workers(self) -> int:  # type: ignore[override]
-        """Workers the scheduler knows (refreshed at most once a second; the last count
-        while the scheduler is unreachable, so that /healthz never waits on it)."""
+        """Workers the scheduler knows.
+
+        Refreshed at most once a second; the last count while the scheduler is
+        unreachable, so that /healthz never waits on it.
+        """
         now = time.monotonic()
         if now - self._counted[1] > 1.0 and self.client.status == "running":
             self._counted = (self._counted[0], now)
@@ -442,8 +461,11 @@ class DaskExecutor(Executor):
         return self._counted[0]
 
     def _bridge(self, dfut: Any) -> cf.Future[Any]:
-        """A concurrent future for a Dask one; results are gathered by one collector thread
-        through ``as_completed`` (concurrently on the client's loop, not one by one)."""
+        """A concurrent future for a Dask one.
+
+        Results are gathered by one collector thread through ``as_completed``
+        (concurrently on the client's loop, not one by one).
+        """
         outer: cf.Future[Any] = cf.Future()
         outer.set_running_or_notify_cancel()
         outer._antpath_dask = dfut  # type: ignore[attr-defined]
@@ -488,9 +510,11 @@ class DaskExecutor(Executor):
                 outer.set_exception(RuntimeError(f"the Dask task ended {status}: {exc!r}"))
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
+        """Submit ``fn(*args)`` to the Dask cluster; a concurrent future of its result."""
         return self._bridge(self.client.submit(fn, *args, pure=False))
 
     def share(self, key: str, value: Any) -> Shared:
+        """Scatter ``value`` to every worker once (broadcast), kept to scatter again if lost."""
         with self._lock:
             if key not in self._shared:
                 # on every worker at once (each gets it once); one dying loses no data
@@ -512,10 +536,12 @@ class DaskExecutor(Executor):
 
     def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
                       ) -> cf.Future[Any]:
+        """``fn(value, *args)`` on a Dask worker, ``value`` the scattered one behind ``shared``."""
         return self._bridge(self.client.submit(_call_dask, fn, shared.key,
                                                self._current(shared.key), *args, pure=False))
 
     def cancel(self, fut: cf.Future[Any]) -> bool:
+        """Ask Dask to cancel the task; always False (it may be running already)."""
         dfut = getattr(fut, "_antpath_dask", None)
         if dfut is None:
             return False
@@ -524,15 +550,18 @@ class DaskExecutor(Executor):
         return False  # it may be running already: the caller's cancel flag stops it
 
     def worker_pids(self) -> list[int]:
+        """The process ids of the Dask workers, sorted."""
         return sorted(int(p) for p in self.client.run(os.getpid).values())
 
     def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
+        """``fn(*args)`` once pinned to each worker the scheduler knows; their results."""
         addresses = list(self.client.scheduler_info(n_workers=-1)["workers"])
         futs = [self.client.submit(fn, *args, workers=[a], allow_other_workers=False,
                                    pure=False) for a in addresses]
         return list(self.client.gather(futs))
 
     def close(self, timeout: float = 10.0) -> None:
+        """Close the client and a LocalCluster it started (each within ``timeout``)."""
         self._closed = True
         self._work.set()
         with contextlib.suppress(Exception):
@@ -544,15 +573,18 @@ class DaskExecutor(Executor):
         self._values.clear()
 
     def describe(self) -> str:
+        """One line naming the scheduler (and LocalCluster) and the worker count."""
         where = self.scheduler if self._cluster is None else \
             f"{self.scheduler} (LocalCluster at {self.address})"
         return f"dask {where}, {self.workers} workers"
 
 
 def start_local_cluster(n: int) -> Any:
-    """A Dask ``LocalCluster`` of ``n`` single-threaded worker processes on loopback, no
-    dashboard, no worker profiler. Its scheduler does not retry tasks of dead workers itself
-    (``allowed-failures`` 0): the callers count and bound the retries (:data:`RETRIES`)."""
+    """A Dask ``LocalCluster`` of ``n`` single-threaded worker processes on loopback.
+
+    No dashboard, no worker profiler. Its scheduler does not retry tasks of dead workers itself
+    (``allowed-failures`` 0): the callers count and bound the retries (:data:`RETRIES`).
+    """
     import dask
     from distributed import LocalCluster
 
@@ -618,8 +650,9 @@ def map_tasks(executor: Executor, fn: Callable[..., Any],
               calls: Sequence[tuple[Shared | None, tuple[Any, ...]]], *,
               retries: int = RETRIES, window: int | None = None,
               chunk: int | None = None) -> Iterator[tuple[int, Any]]:
-    """Run ``fn([shared value,] *args)`` for every ``(shared, args)`` of ``calls``; yield
-    ``(i, result)`` as tasks finish.
+    """Run ``fn([shared value,] *args)`` for every ``(shared, args)`` of ``calls``.
+
+    Yields ``(i, result)`` as tasks finish.
 
     Consecutive calls go to a worker ``chunk`` at a time (default: 1 on the local pool; on
     Dask up to 8, so that the scheduler's few milliseconds per task are paid once per

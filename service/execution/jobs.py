@@ -135,6 +135,7 @@ class Jobs:
 
     @property
     def workers(self) -> int:
+        """Workers of the executor."""
         return self.executor.workers
 
     # -------------------------------------------------------------- lifecycle
@@ -156,9 +157,12 @@ class Jobs:
         return len(rows)
 
     def shutdown(self, timeout: float = 10.0) -> None:
-        """Stop: running plans stop at their next colony and, like the queued ones, stay
+        """Stop the job manager and its executor.
+
+        Running plans stop at their next colony and, like the queued ones, stay
         queued in the store for the next start; workers still busy after ``timeout``
-        seconds are killed."""
+        seconds are killed.
+        """
         self._closing = True
         for plan_id, fut in list(self._futures.items()):
             with contextlib.suppress(Exception):
@@ -177,6 +181,7 @@ class Jobs:
     # -------------------------------------------------------------- scenes
 
     def grid(self, content_hash: str) -> Grid:
+        """The grid stored under ``content_hash``, loaded once into a small cache."""
         grid = self._grids.get(content_hash)
         if grid is None:
             with open(self.store.grid_path(content_hash), "rb") as f:
@@ -245,6 +250,7 @@ class Jobs:
     # -------------------------------------------------------------- plans
 
     async def submit_plan(self, body: PlanIn) -> PlanRow:  # type: ignore[valid-type]
+        """Validate a plan against its scene's grid, store it queued and submit it."""
         scene_row = self.store.find_scene(body.scene_id)  # type: ignore[attr-defined]
         if scene_row is None:
             raise UserError(f"no scene {body.scene_id!r}",  # type: ignore[attr-defined]
@@ -408,6 +414,7 @@ class Jobs:
         return out["report"]  # type: ignore[no-any-return]
 
     async def wait(self, plan_id: str, timeout: float) -> PlanRow:
+        """The plan's row once it is final or ``timeout`` seconds have passed."""
         loop = asyncio.get_running_loop()
         end = loop.time() + timeout
         while (fut := self._futures.get(plan_id)) is not None:
@@ -423,6 +430,7 @@ class Jobs:
         return self.store.get_plan(plan_id)
 
     def cancel(self, plan_id: str) -> PlanRow:
+        """Cancel a plan: queued ones at once, running ones at their next progress tick."""
         row = self.store.request_cancel(plan_id)
         fut = self._futures.get(plan_id)
         if self.executor.same_host:

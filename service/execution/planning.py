@@ -211,5 +211,6 @@ class Tee:
         self.observers = [o for o in observers if o is not None]
 
     def __call__(self, event: aco.PlanEvent) -> None:
+        """Forward ``event`` to every observer, in order."""
         for o in self.observers:
             o(event)

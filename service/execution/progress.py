@@ -11,12 +11,16 @@ from antpath.aco.result import ColonyEvent, Observer, StageEvent, TspEvent
 
 
 def want_progress(quiet: bool) -> bool:
+    """True when progress bars are to be drawn: not ``quiet`` and stderr is a terminal."""
     return not quiet and sys.stderr.isatty()
 
 
 class ProgressBar(Observer):
-    """An aco observer that draws one bar per leg (and one for the TSP colonies), or one
-    per stage of an auto plan (leg matrix, order, legs)."""
+    """An aco observer that draws progress bars on stderr.
+
+    One bar per leg (and one for the TSP colonies), or one
+    per stage of an auto plan (leg matrix, order, legs).
+    """
 
     def __init__(self, *, enabled: bool) -> None:
         self.enabled = enabled
@@ -32,6 +36,7 @@ class ProgressBar(Observer):
                              file=sys.stderr, dynamic_ncols=True)
 
     def on_stage(self, event: StageEvent) -> None:
+        """Advance the bar of an auto plan's stage."""
         if not self.enabled:
             return
         self._stage = True
@@ -42,12 +47,14 @@ class ProgressBar(Observer):
         self._bar.update(max(0, event.done - self._bar.n))
 
     def on_order(self, event: TspEvent) -> None:
+        """Advance the order (TSP) bar by one colony (not in auto plans)."""
         if not self.enabled or self._stage:
             return  # an auto plan's order stage has its own bar
         self._switch("tsp", event.colonies, "order")
         self._bar.update(1)
 
     def on_colony(self, event: ColonyEvent) -> None:
+        """Advance the bar of the event's leg by one colony."""
         if not self.enabled:
             return
         a, b = event.leg
@@ -55,6 +62,7 @@ class ProgressBar(Observer):
         self._bar.update(1)
 
     def close(self) -> None:
+        """Close the current bar, if any."""
         if self._bar is not None:
             self._bar.close()
             self._bar = None

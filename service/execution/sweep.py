@@ -124,6 +124,7 @@ class SweepSpec:
 
     @property
     def base_seed(self) -> int:
+        """The seed of the base request (0 when unset); run seeds count up from it."""
         return int(self.request.seed or 0)
 
     def tasks(self) -> list[tuple[int, int, float, int]]:
@@ -134,6 +135,7 @@ class SweepSpec:
                 for s in range(self.seeds)]
 
     def run_request(self, variation: int, value: float, seed: int) -> PlanRequest:
+        """The base request with one variation's ``value`` and ``seed`` applied."""
         params = {**dict(self.request.params), **self.variations[variation].params(value)}
         return replace(self.request, params=params, seed=seed)
 

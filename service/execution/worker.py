@@ -53,6 +53,7 @@ REQUEUE = "requeue"  # a plan stopped by the server's shutdown: queued again, no
 
 
 def cancel_event_name(plan_id: str) -> str:
+    """The name of the Dask Event that carries a plan's cancel flag."""
     return f"antpath-cancel-{plan_id}"
 
 
@@ -82,6 +83,7 @@ def mesh_loader(store: Store) -> Any:
 
 
 def grid_counts(grid: Grid) -> dict[str, int]:
+    """The grid's cell, free, blocked and (undirected) edge counts."""
     free = int(grid.obs.sum())
     return {"cells": grid.n_points, "free": free, "blocked": grid.n_points - free,
             "edges": grid.edge_count() // 2}
@@ -145,8 +147,10 @@ _WARM_SCENE = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4
 
 
 def warm_up(data_dir: str | None = None, linger: float = 0.3) -> int:
-    """Open the store and run a tiny recorded plan, so that imports and JIT compilation
-    happen at start-up rather than in the first request."""
+    """Open the store and run a tiny recorded plan; the worker's process id.
+
+    So imports and JIT compilation happen at start-up rather than in the first request.
+    """
     t0 = time.monotonic()
     if data_dir is not None:
         _store(data_dir)
@@ -188,8 +192,10 @@ def build_job(data_dir: str, doc: dict[str, Any], max_cells: int | None,
 def remote_build_job(doc: dict[str, Any], meshes: dict[str, MeshSource],
                      max_cells: int | None,
                      max_memory: int | None = DEFAULT_MAX_MEMORY) -> dict[str, Any]:
-    """Build a grid on a Dask worker from the scene and its meshes' bytes; returns the
-    grid's ``.npz`` bytes for the API to store."""
+    """Build a grid on a Dask worker from the scene and its meshes' bytes.
+
+    Returns the grid's ``.npz`` bytes (``npz``) for the API to store.
+    """
     try:
         def load(ob: Mapping[str, Any], field: str) -> MeshSource:
             mid = ob.get("mesh_id")
@@ -238,6 +244,7 @@ class ProgressObserver(Observer):
         self._last = 0.0
 
     def doc(self, *, final: bool = False) -> dict[str, Any]:
+        """The progress document (the API's ``Progress``); ``final`` marks it complete."""
         legs = [self.legs[k] for k in sorted(self.legs)]
         done = sum(leg["done"] for leg in legs) + (self.tsp["done"] if self.tsp else 0)
         total = self.expected_total
@@ -255,11 +262,13 @@ class ProgressObserver(Observer):
                 "legs": legs, "tsp": self.tsp, "stages": list(self.stages.values())}
 
     def on_stage(self, event: StageEvent) -> None:
+        """Record an auto plan's stage progress; raises Cancelled when asked to stop."""
         self.stages[event.stage] = {"stage": event.stage, "done": int(event.done),
                                     "total": int(event.total)}
         self._tick()
 
     def on_colony(self, event: Any) -> None:
+        """Record a leg's colony; raises Cancelled when asked to stop."""
         self.legs[int(event.leg_index)] = {
             "leg_index": int(event.leg_index), "leg": [int(event.leg[0]), int(event.leg[1])],
             "done": min(int(event.colony) + 1, int(event.colonies)),
@@ -267,6 +276,7 @@ class ProgressObserver(Observer):
         self._tick()
 
     def on_order(self, event: Any) -> None:
+        """Record a colony of the order (TSP); raises Cancelled when asked to stop."""
         self.tsp = {"leg_index": -1, "leg": [], "done": min(int(event.colony) + 1,
                                                             int(event.colonies)),
                     "total": int(event.colonies)}
@@ -291,8 +301,10 @@ def expected_colonies(request: PlanRequest, colonies: int) -> int | None:
 
 def run_plan_task(scene: Scene, grid: Grid, world: Any, request: PlanRequest, link: Any,
                   recording: IO[bytes]) -> dict[str, Any]:
-    """Run one plan, recorded to ``recording``; its outcome as a plain dict:
-    ``status`` (done, failed, cancelled), ``result``, ``error``, ``progress``."""
+    """Run one plan, recorded to ``recording``; its outcome as a plain dict.
+
+    Keys: ``status`` (done, failed, cancelled), ``result``, ``error``, ``progress``.
+    """
     try:
         params = solver_params(request)  # plan_report validates the request itself
         observer = ProgressObserver(link, expected_colonies(request, params.colonies))
@@ -323,9 +335,11 @@ class StoreLink:
         self.store, self.plan_id = store, plan_id
 
     def start(self) -> bool:
+        """Mark the plan running in the store; False when it was cancelled first."""
         return self.store.start_plan(self.plan_id)
 
     def progress(self, doc: dict[str, Any]) -> bool:
+        """Write the progress document to the store; True when a cancel is asked."""
         return self.store.set_progress(self.plan_id, doc)
 
 
@@ -371,12 +385,13 @@ _SYNC_THREAD: threading.Thread | None = None
 
 
 def sync_later(path: Path) -> None:
-    """fsync a renamed file and its folder on a background thread of this worker.
+    """Flush a renamed file and its folder to disk (fsync) on a background thread.
 
     The file is complete under its name before the plan is marked done (a process killed
     at any point leaves no partial file: the page cache survives it); the fsync against a
     power loss (8 ms here) runs after the answer, as the index's own commits do (SQLite WAL,
-    ``synchronous=NORMAL``)."""
+    ``synchronous=NORMAL``).
+    """
     global _SYNC_THREAD
     if _SYNC_THREAD is None or not _SYNC_THREAD.is_alive():
         _SYNC_THREAD = threading.Thread(target=_syncer, name="antpath-fsync", daemon=True)
@@ -410,12 +425,14 @@ class DaskLink:
         self.worker.log_event(PLAN_TOPIC, {"id": self.plan_id, "event": event, **extra})
 
     def start(self) -> bool:
+        """Tell the API the plan started; False when it was cancelled first."""
         if self.cancel.is_set():
             return False
         self._send("started")
         return True
 
     def progress(self, doc: dict[str, Any]) -> bool:
+        """Send the progress document to the API; True when a cancel is asked."""
         self._send("progress", progress=doc)
         return bool(self.cancel.is_set())
 
@@ -442,8 +459,10 @@ def remote_plan_job(payload: tuple[Scene, Grid], plan_id: str,
 
 
 def plain_plan_job(payload: tuple[Scene, Grid], request_doc: dict[str, Any]) -> dict[str, Any]:
-    """One plan of a batch: ``{"ok": true, "result": ...}`` or ``{"ok": false, "problem"}``
-    (no recording, no progress)."""
+    """One plan of a batch, with no recording and no progress.
+
+    Returns ``{"ok": true, "result": ...}`` or ``{"ok": false, "problem"}``.
+    """
     try:
         scene, grid, world = scene_world(*payload)
         result = plan_report(scene, grid, PlanRequest.from_doc(request_doc),
