@@ -1,3 +1,5 @@
-"""What is kept: the SQLite store and its files, scene files read from disk, the package's
+"""What is kept.
+
+The SQLite store and its files, scene files read from disk, the package's
 data folders.
 """

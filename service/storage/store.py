@@ -88,6 +88,18 @@ CREATE TABLE IF NOT EXISTS plans (
 
 @dataclass(frozen=True)
 class MeshRow:
+    """A stored mesh.
+
+    Attributes
+    ----------
+    id : str
+        The sha256 of the file.
+    summary : dict
+        ``geometry.scene.mesh_summary`` of the loaded mesh (triangles, bounds, ...).
+    created : float
+        Unix time of the first upload.
+    """
+
     id: str
     filename: str
     format: str
@@ -98,6 +110,18 @@ class MeshRow:
 
 @dataclass(frozen=True)
 class SceneRow:
+    """A stored scene.
+
+    Attributes
+    ----------
+    doc : dict
+        The scene document as submitted.
+    grid : dict
+        The grid's counts, ``cells_xyz``, ``connectivity``, ``pitch`` and ``workspace``.
+    mesh_ids : tuple of str
+        The meshes the scene uses, sorted.
+    """
+
     id: str
     content_hash: str
     doc: dict[str, Any]
@@ -108,6 +132,21 @@ class SceneRow:
 
 @dataclass(frozen=True)
 class PlanRow:
+    """A stored plan: its request, status and, as it runs and ends, progress, result or error.
+
+    Attributes
+    ----------
+    request : dict
+        The seeded request document (``PlanRequest.to_doc``).
+    progress, error, result : dict or None
+        The last progress document, the problem document of a failed plan, the result
+        document (``PlanDoc``) of a done one.
+    cancel : bool
+        Whether a cancel was requested.
+    created, started, finished : float or None
+        Unix times.
+    """
+
     id: str
     scene_id: str
     status: str
@@ -141,6 +180,7 @@ def write_atomic(path: Path, write: Callable[[IO[bytes]], None]) -> None:
 
 
 def fsync_dir(directory: Path) -> None:
+    """Flush a directory's entries (a rename into it) to disk."""
     fd = os.open(directory, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -178,6 +218,7 @@ class Store:
             self._migrate()
 
     def close(self) -> None:
+        """Close the SQLite connection."""
         with self._lock:
             self._db.close()
 
@@ -205,8 +246,9 @@ class Store:
                              "DEFAULT 0")
 
     def recover(self, *, max_attempts: int = 3) -> int:
-        """After a restart: plans a dead server left live are queued again, drop temporary
-        files. A plan that was running counts an attempt (its worker or the server died
+        """After a restart: queue again the plans a dead server left live, drop temporary files.
+
+        A plan that was running counts an attempt (its worker or the server died
         under it); one that reached ``max_attempts`` fails with a ``worker-died`` problem.
 
         Returns the number of plans queued again.
@@ -231,8 +273,11 @@ class Store:
                     p.unlink()
 
     def requeue_live(self, *, count: bool) -> int:
-        """Every live plan back to ``queued`` (progress and start reset, shutdown cancel
-        flag cleared); ``count``: running ones count an attempt. Returns how many."""
+        """Every live plan back to ``queued``; returns how many.
+
+        Progress and start are reset, the shutdown cancel flag cleared; with ``count``,
+        running ones count an attempt. Plans a user cancelled become ``cancelled``.
+        """
         with self._tx() as db:
             if count:
                 db.execute("UPDATE plans SET attempts=attempts+1 WHERE status='running'")
@@ -261,8 +306,11 @@ class Store:
     # ------------------------------------------------------------------ meshes
 
     def _own(self, path: Path) -> Path:
-        """``path``, never a link: a link planted in the data directory (it could point
-        anywhere) is removed, so the file reads as missing and is written anew."""
+        """``path``, never a link.
+
+        A link planted in the data directory (it could point anywhere) is removed, so the
+        file reads as missing and is written anew.
+        """
         if path.is_symlink():
             log.warning("removing %s: a link in the data directory is never followed", path)
             with contextlib.suppress(FileNotFoundError):
@@ -270,13 +318,16 @@ class Store:
         return path
 
     def mesh_path(self, mesh_id: str, fmt: str) -> Path:
+        """The file of a mesh in the data directory (never a link)."""
         return self._own(self.meshes_dir / f"{mesh_id}.{fmt}")
 
     def find_mesh(self, mesh_id: str) -> MeshRow | None:
+        """The mesh ``mesh_id``, or None."""
         rows = self._query("SELECT * FROM meshes WHERE id=?", (mesh_id,))
         return _mesh(rows[0]) if rows else None
 
     def get_mesh(self, mesh_id: str) -> MeshRow:
+        """The mesh ``mesh_id``; NotFound when there is none."""
         row = self.find_mesh(mesh_id)
         if row is None:
             raise NotFound(f"no mesh {mesh_id!r}", field="mesh_id")
@@ -301,16 +352,19 @@ class Store:
         return self.get_mesh(mesh_id), True
 
     def list_meshes(self, limit: int, offset: int) -> tuple[list[MeshRow], int]:
+        """A page of meshes, oldest first, and the total count."""
         rows = self._query("SELECT * FROM meshes ORDER BY created, id LIMIT ? OFFSET ?",
                            (limit, offset))
         total = self._query("SELECT COUNT(*) FROM meshes")[0][0]
         return [_mesh(r) for r in rows], int(total)
 
     def mesh_bytes(self, mesh_id: str) -> tuple[MeshRow, bytes]:
+        """The mesh's row and its file's bytes."""
         row = self.get_mesh(mesh_id)
         return row, self.mesh_path(row.id, row.format).read_bytes()
 
     def delete_mesh(self, mesh_id: str) -> None:
+        """Delete a mesh and its file; NotFound, or Conflict while a scene uses it."""
         with self._tx() as db:
             row = db.execute("SELECT format FROM meshes WHERE id=?", (mesh_id,)).fetchone()
             if row is None:
@@ -327,14 +381,17 @@ class Store:
     # ------------------------------------------------------------------ grids
 
     def grid_path(self, content_hash: str) -> Path:
+        """The ``.npz`` grid file of a scene content hash (never a link)."""
         return self._own(self.grids_dir / f"{content_hash}.npz")
 
     def pre_txt_path(self, content_hash: str) -> Path:
+        """The paper pre-processor file of a scene content hash (never a link)."""
         return self._own(self.grids_dir / f"{content_hash}.pre.txt")
 
     # ------------------------------------------------------------------ scenes
 
     def find_scene(self, scene_id: str) -> SceneRow | None:
+        """The scene ``scene_id`` with its mesh ids, or None."""
         rows = self._query("SELECT * FROM scenes WHERE id=?", (scene_id,))
         if not rows:
             return None
@@ -343,6 +400,7 @@ class Store:
         return _scene(rows[0], tuple(m[0] for m in meshes))
 
     def get_scene(self, scene_id: str) -> SceneRow:
+        """The scene ``scene_id``; NotFound when there is none."""
         row = self.find_scene(scene_id)
         if row is None:
             raise NotFound(f"no scene {scene_id!r}", field="scene_id")
@@ -350,6 +408,7 @@ class Store:
 
     def add_scene(self, scene_id: str, content_hash: str, doc: dict[str, Any],
                   grid: dict[str, Any], mesh_ids: tuple[str, ...]) -> SceneRow:
+        """Store a scene once (an existing id is kept); Conflict if a mesh is gone."""
         with self._tx() as db:
             cur = db.execute("INSERT OR IGNORE INTO scenes VALUES (?,?,?,?,?)",
                              (scene_id, content_hash, _dumps(doc), _dumps(grid), time.time()))
@@ -363,6 +422,7 @@ class Store:
         return self.get_scene(scene_id)
 
     def list_scenes(self, limit: int, offset: int) -> tuple[list[SceneRow], int]:
+        """A page of scenes, oldest first, and the total count."""
         rows = self._query("SELECT id FROM scenes ORDER BY created, id LIMIT ? OFFSET ?",
                            (limit, offset))
         total = self._query("SELECT COUNT(*) FROM scenes")[0][0]
@@ -371,9 +431,11 @@ class Store:
     # ------------------------------------------------------------------ plans
 
     def run_path(self, plan_id: str) -> Path:
+        """The MCAP recording file of a plan (never a link)."""
         return self._own(self.runs_dir / f"{plan_id}.mcap")
 
     def add_plan(self, plan_id: str, scene_id: str, request: dict[str, Any]) -> PlanRow:
+        """Store a new plan as queued."""
         with self._tx() as db:
             db.execute("INSERT INTO plans (id, scene_id, status, request, created) "
                        "VALUES (?,?,?,?,?)",
@@ -381,16 +443,19 @@ class Store:
         return self.get_plan(plan_id)
 
     def find_plan(self, plan_id: str) -> PlanRow | None:
+        """The plan ``plan_id``, or None."""
         rows = self._query("SELECT * FROM plans WHERE id=?", (plan_id,))
         return _plan(rows[0]) if rows else None
 
     def get_plan(self, plan_id: str) -> PlanRow:
+        """The plan ``plan_id``; NotFound when there is none."""
         row = self.find_plan(plan_id)
         if row is None:
             raise NotFound(f"no plan {plan_id!r}", field="plan_id")
         return row
 
     def list_plans(self, limit: int, offset: int) -> tuple[list[PlanRow], int]:
+        """A page of plans, newest first, and the total count."""
         rows = self._query("SELECT * FROM plans ORDER BY seq DESC LIMIT ? OFFSET ?",
                            (limit, offset))
         total = self._query("SELECT COUNT(*) FROM plans")[0][0]
@@ -404,7 +469,7 @@ class Store:
         return recorded[offset:offset + limit], len(recorded)
 
     def start_plan(self, plan_id: str) -> bool:
-        """queued -> running, unless cancelled meanwhile; True when the worker may run."""
+        """Move a plan from queued to running, unless cancelled meanwhile; True when it may run."""
         with self._tx() as db:
             cur = db.execute("UPDATE plans SET status='running', started=? WHERE id=? AND "
                              "status='queued' AND cancel=0", (time.time(), plan_id))
@@ -425,6 +490,7 @@ class Store:
         return bool(row and row[0])
 
     def cancel_requested(self, plan_id: str) -> bool:
+        """True when a cancel of the plan was requested (by a user or the shutdown)."""
         rows = self._query("SELECT cancel FROM plans WHERE id=?", (plan_id,))
         return bool(rows and rows[0][0])
 
@@ -444,6 +510,7 @@ class Store:
         return self.get_plan(plan_id)
 
     def cancel_reason(self, plan_id: str) -> int:
+        """Why the plan is to stop: 0 (not), ``CANCEL_USER`` or ``CANCEL_SHUTDOWN``."""
         rows = self._query("SELECT cancel FROM plans WHERE id=?", (plan_id,))
         return int(rows[0][0]) if rows else 0
 
