@@ -206,9 +206,11 @@ def _target_point_numbers(result: Mapping[str, Any]) -> dict[int, int]:
 
 
 def scene_units(scene: Any, units: str | None = None) -> str:
-    """The length unit the pictures write: ``units`` when given, else the scene's own
-    (``scene.units``, ``"m"`` or ``"mm"``, when the scene states it), else ``""``
-    (unitless, the paper's semantics)."""
+    """The length unit the pictures write.
+
+    ``units`` when given, else the scene's own (``scene.units``, ``"m"`` or ``"mm"``, when
+    the scene states it), else ``""`` (unitless, the paper's semantics).
+    """
     if units is None:
         units = getattr(scene, "units", None) or ""
     if not isinstance(units, str):
@@ -224,9 +226,12 @@ def length_text(x: Any, units: str = "") -> str:
 
 
 def clearance_text(x: Any, units: str = "") -> str:
-    """A clearance for people: :data:`TOUCHING` below a micrometre, else 3 significant digits
-    in millimetres for a scene in metres or millimetres (``2.5 mm``, ``145 mm``; metres from
-    1 m on), 4 significant digits in a unitless scene (``touching (< 1e-06)`` below 1e-6)."""
+    """A clearance for people: :data:`TOUCHING` below a micrometre, else a short number.
+
+    3 significant digits in millimetres for a scene in metres or millimetres (``2.5 mm``,
+    ``145 mm``; metres from 1 m on), 4 significant digits in a unitless scene
+    (``touching (< 1e-06)`` below 1e-6).
+    """
     if x is None or not math.isfinite(float(x)):
         return "-"
     x = float(x)
@@ -923,7 +928,7 @@ def plot_ddiag(result: Mapping[str, Any], path: str | Path, *, title: str | None
 
 def plot_tsp(result: Mapping[str, Any], path: str | Path, *, title: str | None = None,
              units: str = "") -> Path:
-    """tspDdiag (paper 2.2.10): the best order length of each TSP colony.
+    """The paper's tspDdiag (2.2.10): the best order length of each TSP colony.
 
     The Held-Karp optimum (``result["optimal_order_length"]``) is the dashed line; a flat
     history (every colony found the same order length) is said in words, and so is an

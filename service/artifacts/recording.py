@@ -1,5 +1,6 @@
-"""Recording a plan to one self-contained MCAP file (opens in Foxglove; replayed by
-:mod:`service.replay`).
+"""Recording a plan to one self-contained MCAP file.
+
+It opens in Foxglove and is replayed by :mod:`service.replay`.
 
 The layout (channels, schemas, metadata, attachments, timestamps) is documented in
 ``docs/mcap.md``. In short::
@@ -504,6 +505,7 @@ class PlanRecorder(Observer):
 
     @property
     def now_ns(self) -> int:
+        """The timestamp (ns) of the current tick: the start plus one step per tick."""
         return self.start_ns + self.tick * self.step_ns
 
     def _write(self, topic: str, msg: Mapping[str, Any], ns: int | None = None) -> None:

@@ -259,6 +259,7 @@ class RunSummary:
     contents: McapContents = field(repr=False, compare=False)
 
     def to_doc(self) -> dict[str, Any]:
+        """The summary as a JSON-able dict (without the raw file contents)."""
         return {"source": self.source, "format": self.format,
                 "antpath_version": self.antpath_version, "start_time": self.start_time,
                 "request": self.request, "scene": self.scene, "scene_hash": self.scene_hash,
@@ -470,9 +471,11 @@ class VerifyReport:
 
     @property
     def ok(self) -> bool:
+        """True when the re-run matched the recording."""
         return self.identical
 
     def to_doc(self) -> dict[str, Any]:
+        """The report as a JSON-able dict (the recorded result left out)."""
         return {"identical": self.identical, "differences": self.differences,
                 "grid_hash_recorded": self.grid_hash_recorded,
                 "grid_hash_replayed": self.grid_hash_replayed, "error": self.error,
@@ -552,8 +555,10 @@ def recorded_plot_document(summary: RunSummary) -> dict[str, Any]:
 
 
 def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
-    """The same pictures as ``antpath plan --plot`` (3D view, Ddiag, tspDdiag), drawn from
-    the recorded data: the scene and grid are rebuilt from the file alone."""
+    """The same pictures as ``antpath plan --plot`` (3D view, Ddiag, tspDdiag).
+
+    Drawn from the recorded data: the scene and grid are rebuilt from the file alone.
+    """
     from antpath.service.artifacts import plots
 
     scene, grid, _, _ = rebuild(summary)

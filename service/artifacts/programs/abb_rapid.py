@@ -1,7 +1,7 @@
-"""ABB RAPID (``.mod``): ``MODULE``, ``PROC``, ``MoveL [[x,y,z],[q1..q4],[cf..],[9E9..]]``.
+r"""ABB RAPID (``.mod``): ``MODULE``, ``PROC``, ``MoveL [[x,y,z],[q1..q4],[cf..],[9E9..]]``.
 
 Pose: a robtarget, mm and a unit quaternion ``[q1, q2, q3, q4] = [w, x, y, z]`` (``q1 >=
-0``); the configuration ``[0,0,0,0]`` with ``ConfL \\Off`` (the controller picks the
+0``); the configuration ``[0,0,0,0]`` with ``ConfL \Off`` (the controller picks the
 nearest). Speed: a predefined ``v..`` when the speed is one, else a module constant
 ``speeddata``. Blend: the largest predefined zone whose TCP radius fits the safe blend
 (``z0`` 0.3 mm ... ``z200``), ``fine`` below 0.3 mm and at targets. Names (RAPID
@@ -42,6 +42,7 @@ SPEEDS = (5, 10, 20, 30, 40, 50, 60, 80, 100, 150, 200, 300, 400, 500, 600, 800,
 
 
 def program_name(name: str, pages: int = 1) -> str:
+    """The RAPID procedure name for ``name`` (room kept for a page suffix)."""
     return sanitise(name, max_len=MAX_NAME - (4 if pages > 1 else 0), reserved=RESERVED)
 
 
@@ -55,6 +56,7 @@ def zone(blend: float) -> tuple[str, float]:
 
 
 def robtarget(motion: Motion, move: Move) -> str:
+    """The move's RAPID robtarget: mm, the unit quaternion, configuration 0, no axes."""
     x, y, z = move.position
     q = motion.quaternion_wxyz
     return (f"[[{fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)}],[{','.join(fmt(v, 8) for v in q)}],"

@@ -41,12 +41,14 @@ _HEADER_LINES = 4      # two remarks, UFRAME_NUM, UTOOL_NUM
 
 
 def program_name(name: str, pages: int = 1) -> str:
+    """The TP program name for ``name``, upper case (room kept for a page number)."""
     digits = len(str(pages)) + 1 if pages > 1 else 0
     return sanitise(name, max_len=MAX_NAME - digits, upper=True, fallback="ANTPATH",
                     reserved=RESERVED)
 
 
 def page_names(name: str, pages: int) -> list[str]:
+    """The program names of the ``pages`` files: the first, then ``_2``, ``_3``, ..."""
     base = program_name(name, pages)
     return [base] + [f"{base}_{k + 1}" for k in range(1, pages)]
 
@@ -65,6 +67,7 @@ def termination(move: Move, speed: float) -> tuple[str, float]:
 
 
 def position(motion: Motion, move: Move, number: int) -> str:
+    """The ``P[number]`` block of a move: mm and W, P, R degrees (fixed-axis x-y-z)."""
     w, p, r = euler(motion.rotation, "xyz")
     x, y, z = move.position
     return (f"P[{number}]{{\n   GP1:\n\tUF : 0, UT : 1,\t\tCONFIG : 'N U T, 0, 0, 0',\n"
@@ -74,6 +77,7 @@ def position(motion: Motion, move: Move, number: int) -> str:
 
 
 def joints(values: tuple[float, ...], number: int) -> str:
+    """The ``P[number]`` block of a joint position (J1..J6 degrees)."""
     j = [f"J{k + 1} = {fmt(v, 4):>10} deg" for k, v in enumerate(values)]
     return (f"P[{number}]{{\n   GP1:\n\tUF : 0, UT : 1,\n\t" + ",\t".join(j[:3]) + ",\n\t"
             + ",\t".join(j[3:]) + "\n};\n")

@@ -42,6 +42,7 @@ def program_name(name: str, pages: int = 1) -> str:
 
 
 def trans(motion: Motion, move: Move) -> str:
+    """The move's AS ``TRANS(x,y,z,o,a,t)``: mm and Z-Y-Z Euler degrees."""
     o, a, t = euler(motion.rotation, "ZYZ")
     x, y, z = move.position
     return (f"TRANS({fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)},{fmt(o, 4)},{fmt(a, 4)},"

@@ -38,10 +38,12 @@ PAGE_MOVES = 1000
 
 
 def program_name(name: str, pages: int = 1) -> str:
+    """The KRL program name for ``name`` (room kept for a page suffix)."""
     return sanitise(name, max_len=MAX_NAME - (4 if pages > 1 else 0), reserved=RESERVED)
 
 
 def frame(motion: Motion, move: Move) -> str:
+    """The move's KRL frame ``{X, Y, Z, A, B, C}``: mm and Z-Y-X Euler degrees."""
     a, b, c = euler(motion.rotation, "ZYX")
     x, y, z = move.position
     return (f"{{X {fmt(x, 3)}, Y {fmt(y, 3)}, Z {fmt(z, 3)}, A {fmt(a, 4)}, B {fmt(b, 4)}, "

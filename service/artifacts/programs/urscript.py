@@ -34,10 +34,12 @@ JOINT_SPEED = 1.05   # rad/s
 
 
 def program_name(name: str, pages: int = 1) -> str:
+    """The URScript function name for ``name``, lower case."""
     return sanitise(name, max_len=MAX_NAME, lower=True, reserved=RESERVED)
 
 
 def pose(motion: Motion, move: Move) -> str:
+    """The move's URScript pose ``p[x, y, z, rx, ry, rz]``: metres and a rotation vector."""
     rv = motion.rotation.as_rotvec()
     x, y, z = (v / 1000.0 for v in move.position)
     return "p[" + ", ".join(fmt(v, 7) for v in (x, y, z, *rv)) + "]"
