@@ -1,3 +1,4 @@
-"""The ``antpath`` command: the parser (``main``) and one module per subcommand
-(``commands/``).
+"""The ``antpath`` command.
+
+The parser (``main``) and one module per subcommand (``commands/``).
 """

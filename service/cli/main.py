@@ -48,12 +48,14 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
+        """Exit with code 2 and one line: the message, a suggestion, a pointer to --help."""
         self.exit(2, f"{self.prog}: error: {message}{self._suggestion(message)} "
                      f"(see {self.prog} --help)\n")
 
     def parse_known_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
                          namespace: argparse.Namespace | None = None
                          ) -> tuple[argparse.Namespace, list[str]]:
+        """Parse like argparse; a subcommand's unknown option is its own error."""
         # A command's unknown option is that command's error (``antpath plan: ...``, with a
         # suggestion from its own options), not the top-level parser's.
         ns, extras = super().parse_known_args(args, namespace)
@@ -66,8 +68,10 @@ class Parser(argparse.ArgumentParser):
         return " " in self.prog
 
     def _suggestion(self, message: str) -> str:
-        """``" (did you mean --mode?)"`` for a near miss, by difflib (argparse suggests
-        only from Python 3.14)."""
+        """``" (did you mean --mode?)"`` for a near miss, by difflib.
+
+        (argparse suggests only from Python 3.14.)
+        """
         unknown = re.match(r"unrecognized arguments: (.*)", message)
         if unknown:
             options = [o for o in self._option_string_actions if o.startswith("--")]
@@ -88,6 +92,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``antpath`` parser with every subcommand that can be imported."""
     parser = Parser(prog="antpath", description=DESCRIPTION,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="store_true", help="print the version and exit")
@@ -121,6 +126,7 @@ def cli_field(field: str | None) -> str | None:
 
 
 def user_message(exc: AntpathError) -> str:
+    """An error's one line for people, its field named as the CLI option."""
     field = cli_field(exc.field)
     return f"{field}: {exc.message}" if field else exc.message
 

@@ -1,2 +1,4 @@
-"""Package data: the built-in robot models (URDF, meshes, joint limits); read by
-:mod:`antpath.service.storage.robots`."""
+"""Package data: the built-in robot models (URDF, meshes, joint limits).
+
+Read by :mod:`antpath.service.storage.robots`.
+"""

@@ -15,6 +15,7 @@ JOBS_FAILED = 1
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath batch`` subcommand and its options to ``sub``."""
     p = sub.add_parser("batch", help="run many plans, one request per line of a JSONL file, "
                                      "on local processes or a Dask cluster (resumable)")
     p.add_argument("jobs", help='JSONL file: one plan request per line, e.g. {"scene": '
@@ -34,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the jobs file's plans; the exit code (0, or :data:`JOBS_FAILED` when a job failed)."""
     from tqdm import tqdm
 
     from antpath.service.execution.batch import read_jobs, run_batch

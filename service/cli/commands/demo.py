@@ -49,6 +49,7 @@ class DemoRun:
 
     @property
     def scene_key(self) -> str:
+        """The key without its mode suffix: the prefix of the scene's pictures."""
         return self.key.rsplit("-", 1)[0]
 
 
@@ -73,6 +74,7 @@ QUICK_PARAMS = {"colonies": 4, "ants": 6}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath demo`` subcommand and its options to ``sub``."""
     p = sub.add_parser("demo", help="re-create the paper's experiments: tables, pictures, "
                                     "recordings (under a minute)")
     p.add_argument("--out", default="antpath-demo",
@@ -87,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the demo into ``--out``; the exit code (0)."""
     from antpath.service.execution.progress import want_progress
 
     check_folder(args.out, "--out")

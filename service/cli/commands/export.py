@@ -32,6 +32,7 @@ _NEGATIVE_LIST = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.]+([eE][-+]?\d+)?(,[-+\d.
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath export`` subcommand and its options (one-line errors) to ``sub``."""
     p = sub.add_parser(
         "export", help="write a finished plan as a robot program (Kawasaki AS, KUKA KRL, "
                        "ABB RAPID, Fanuc TP, URScript)",
@@ -121,6 +122,7 @@ def read_plan(path: str) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Write the plan as a program to ``--out`` (its pages beside it) or stdout; the exit code."""
     if args.format is None:
         raise UserError(f"give --format, one of {', '.join(FORMATS)}", field="--format")
     dialect(args.format)

@@ -25,6 +25,7 @@ TXT_MAX_CELLS = 8_000_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath grid`` subcommand and its options to ``sub``."""
     p = sub.add_parser("grid", help="pre-process a scene into its grid (obs, mov, S)")
     p.add_argument("scene", help="scene file (JSON or YAML, see docs/scene-format.md)")
     p.add_argument("--out", metavar="FILE.npz", help="write the grid (numpy .npz) to this file "
@@ -72,6 +73,7 @@ class _SlabBar:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Build the scene's grid, write ``--out`` / ``--txt`` and print its counts; the exit code."""
     from antpath.geometry.grid import build_grid, save_npz, write_pre_txt
     from antpath.service.execution.progress import want_progress
     from antpath.service.storage.scenefile import load_scene_file

@@ -67,6 +67,7 @@ memory_size.__name__ = "size"
 
 
 def parse_waypoints(text: str) -> tuple[tuple[float, float, float], ...]:
+    """The coordinates of ``--waypoints x,y,z;x,y,z;...`` (each finite, three of them)."""
     out = []
     for i, part in enumerate(p for p in text.split(";") if p.strip()):
         try:
@@ -85,6 +86,7 @@ def parse_waypoints(text: str) -> tuple[tuple[float, float, float], ...]:
 
 
 def parse_points(text: str) -> tuple[int, ...]:
+    """The point numbers of ``--points 1,50,...`` (ranges are checked later)."""
     try:
         return tuple(int(v) for v in text.replace(";", ",").split(",") if v.strip())
     except ValueError:
@@ -203,8 +205,10 @@ def check_targets(targets: tuple, flag: str, *, mode: str) -> None:
 def targets_from_args(args: argparse.Namespace
                       ) -> tuple[tuple[tuple[float, float, float], ...] | None,
                                  tuple[int, ...] | None]:
-    """``(waypoints, points)`` of ``--waypoints`` / ``--points``, one of them ``None``;
-    checked with the mode and end (one line naming the option at fault)."""
+    """``(waypoints, points)`` of ``--waypoints`` / ``--points``, one of them ``None``.
+
+    Checked with the mode and end (one line naming the option at fault).
+    """
     if (args.waypoints is None) == (args.points is None):
         raise UserError("give exactly one of --waypoints or --points", field="--waypoints")
     if args.mode == "manual" and args.end == "fixed":
@@ -241,6 +245,7 @@ def request_from_args(args: argparse.Namespace) -> PlanRequest:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath plan`` subcommand and its options to ``sub``."""
     p = sub.add_parser(
         "plan", help="plan the shortest collision-free path through waypoints",
         description="Plan, smooth and certify a collision-free path through the waypoints. "
@@ -273,18 +278,22 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def write_waypoints_txt(path: Path, waypoints: list[list[float]], *,
                         flag: str = "--out") -> None:
-    """``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md);
-    written whole (a ``.part`` file renamed into place) or not at all."""
+    """Write ``x y z`` per line, every coordinate with fixed precision (docs/scene-format.md).
+
+    Written whole (a ``.part`` file renamed into place) or not at all.
+    """
     with written(path, flag, encoding="ascii") as f:
         f.write(waypoint_lines(waypoints))
 
 
 def run_name(doc_hash: str, seed: int) -> str:
+    """The recording's file name: ``run-<UTC time>-<scene hash prefix>-<seed>.mcap``."""
     stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
     return f"run-{stamp}-{doc_hash[:8]}-{seed}.mcap"
 
 
 def run(args: argparse.Namespace) -> int:
+    """Plan, print the table or JSON, and write what was asked; the exit code (0)."""
     from antpath.geometry.collision import World
     from antpath.geometry.grid import build_grid
     from antpath.service.execution.planning import plan_report, validate_request
@@ -333,8 +342,11 @@ def run(args: argparse.Namespace) -> int:
 
 def _recorded_plan(scene: Any, grid: Any, request: PlanRequest, checked: Any, world: Any,
                    bar: ProgressBar, record_dir: Path, flag: str) -> PlanDoc:
-    """Plan with a recording in ``record_dir``: ``run-*.mcap`` when complete, ``*.failed.mcap``
-    when the plan failed after it started."""
+    """Plan with a recording in ``record_dir``.
+
+    The recording is ``run-*.mcap`` when complete, ``*.failed.mcap`` when the plan failed
+    after it started.
+    """
     from antpath.service.execution.planning import plan_report
 
     assert request.seed is not None

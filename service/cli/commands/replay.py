@@ -12,6 +12,7 @@ from antpath.service.cli.commands.outputs import check_folder
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath replay`` subcommand and its options to ``sub``."""
     p = sub.add_parser("replay", help="summarise (and verify) a plan recording (.mcap)")
     p.add_argument("recording", metavar="RUN", help="the recording, RUN.mcap")
     p.add_argument("--verify", action="store_true",
@@ -27,6 +28,7 @@ def _fmt(x: Any, spec: str = ".4g") -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Summarise (and verify, plot) a recording; the exit code (1 when the re-run differs)."""
     from antpath.service.artifacts.replay import read_run, verify_run, write_plots
 
     plot_dir = check_folder(args.plot, "--plot") if args.plot else None

@@ -12,6 +12,7 @@ from antpath.service.cli.commands.plan import add_scheduler_argument, memory_siz
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath serve`` subcommand and its options to ``sub``."""
     p = sub.add_parser("serve", help="run the REST API (FastAPI on uvicorn)")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1, this machine only)")
@@ -38,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the API server until it is stopped; the exit code (0)."""
     import uvicorn
 
     from antpath.service.errors import UserError
@@ -77,8 +79,10 @@ def server_class(base: type) -> type:
 
 
 def workbench_url(host: str, port: int) -> str:
-    """The address a browser on this machine opens: a wildcard host is shown as localhost,
-    an IPv6 address in brackets."""
+    """The address a browser on this machine opens.
+
+    A wildcard host is shown as localhost, an IPv6 address in brackets.
+    """
     shown = "localhost" if host in ("0.0.0.0", "::", "") else host
     if ":" in shown and not shown.startswith("["):
         shown = f"[{shown}]"

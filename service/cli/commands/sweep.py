@@ -38,6 +38,7 @@ from antpath.service.execution.sweep import (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath sweep`` subcommand and its options to ``sub``."""
     p = sub.add_parser("sweep", help="vary solver parameters over seeded runs: convergence "
                                      "figures and a CSV (paper Figures 12-15)")
     p.add_argument("scene", nargs="?", help="scene file (JSON or YAML); not with --paper")
@@ -64,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
+    """The scene file and the sweep of the parsed arguments (or of ``--paper``)."""
     base_seed = args.seed if args.seed is not None else 0
     if args.paper:
         if args.scene or args.vary or args.waypoints or args.points:
@@ -89,6 +91,7 @@ def spec_from_args(args: argparse.Namespace) -> tuple[Path, SweepSpec]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the sweep, write its CSVs and figures, print the summary or JSON; the exit code."""
     from tqdm import tqdm
 
     from antpath.geometry.grid import build_grid
@@ -153,6 +156,7 @@ def _pct(x: float | None, width: int, digits: int) -> str:
 
 
 def print_summary(summary: list[ValueSummary]) -> None:
+    """Print the sweep's table: one row per varied value."""
     print(f"{'experiment':<12} {'value':>6} {'optimal':>8} {'failed':>6} {'gap(c1)':>8} "
           f"{'1st optimal colony':>18} {'mean gap':>9} {'worst gap':>9} {'s/run':>6}")
     for s in summary:

@@ -1,5 +1,8 @@
-"""``antpath tsp FILE.tsp``: a symmetric TSPLIB instance as a closed tour, by the order solver
-of the auto mode (ant colony system with 2-opt + Or-opt), with TSPLIB's integer distances."""
+"""``antpath tsp FILE.tsp``: a symmetric TSPLIB instance as a closed tour.
+
+Solved by the order solver of the auto mode (ant colony system with 2-opt + Or-opt), with
+TSPLIB's integer distances.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ from antpath.service.errors import UserError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``antpath tsp`` subcommand and its options to ``sub``."""
     p = sub.add_parser("tsp", help="solve a TSPLIB instance (closed tour) with the order solver")
     p.add_argument("file", help="TSPLIB .tsp file, TYPE TSP (symmetric; EUC_2D, CEIL_2D, ATT, "
                                 "GEO, EXPLICIT, ...); ATSP is refused")
@@ -25,6 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Solve the TSPLIB instance and print the tour's length (or JSON); the exit code (0)."""
     if not (math.isfinite(args.seconds) and 0 < args.seconds <= 86400):
         raise UserError(f"must be in (0, 86400], got {args.seconds!r}", field="--seconds")
     if not 0 <= args.seed < 2**63:
