@@ -30,7 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.aco.graph import MoveGraph
+from antpath.aco.search import heap_decrease, heap_pop, heap_push
 from antpath.aco.smooth import SegmentFree
+from antpath.geometry.lattice import LatticeSpec, index_of
 
 __all__ = ["RHO", "AnyAngle", "any_angle"]
 
@@ -66,25 +68,22 @@ class AnyAngle:
 
 
 def any_angle(graph: MoveGraph, start: int, target: int, h_grid: NDArray[np.float64],
-              segment_free: SegmentFree, *, cells: tuple[int, int, int],
-              lo: NDArray[np.float64], pitch: NDArray[np.float64], budget: int,
+              segment_free: SegmentFree, *, lattice: LatticeSpec, budget: int,
               rounds: int = 4, rho: float = RHO) -> AnyAngle:
     """Lazy Theta* from ``start`` to ``target`` (see the module docstring).
 
     Parameters
     ----------
     graph : MoveGraph
-        The move graph of a grid with ``cells`` cells (point ``cx + nx*cz + nx*nz*cy``).
+        The move graph of the grid whose frame is ``lattice``.
     start, target : int
         0-based points.
     h_grid : (N,) float64
         Exact grid distance of every point to ``target`` (``inf`` where unreachable).
     segment_free : callable
         ``(a (M, 3), b (M, 3)) -> (M,) bool``, the exact test.
-    cells : (int, int, int)
-        Cells per axis.
-    lo, pitch : (3,) float64
-        Workspace minimum and cell size.
+    lattice : LatticeSpec
+        The grid's frame (cells, workspace minimum, pitch) for the line of sight.
     budget : int
         Most exact segment tests; a chain that would exceed it is not asked.
     rounds : int, optional
@@ -101,10 +100,10 @@ def any_angle(graph: MoveGraph, start: int, target: int, h_grid: NDArray[np.floa
         return AnyAngle(np.array([s], np.int64), 0.0, 0, 0)
     if not np.isfinite(h_grid[s]):
         return AnyAngle(None, np.inf, 0, 0)
-    nx, ny, nz = (int(c) for c in cells)
+    nx, ny, nz = lattice.cells
     free = np.ascontiguousarray(graph.free, np.bool_)
-    lo = np.asarray(lo, np.float64)
-    pitch = np.asarray(pitch, np.float64)
+    lo = np.array(lattice.lo, np.float64)
+    pitch = np.array(lattice.pitch, np.float64)
     pts = graph.points
     forbidden = np.zeros(0, np.int64)  # keys parent * N + child the exact test rejected
     tests = 0
@@ -151,47 +150,9 @@ def _grid_sight(p: NDArray[np.float64], q: NDArray[np.float64], free: NDArray[np
         x = min(max(c[0], 0), nx - 1)
         y = min(max(c[1], 0), ny - 1)
         z = min(max(c[2], 0), nz - 1)
-        if not free[x + nx * z + nx * nz * y]:
+        if not free[index_of(x, y, z, nx, nz)]:
             return False
     return True
-
-
-@numba.njit(cache=True)
-def _push(heap_f: NDArray[np.float64], heap_i: NDArray[np.int64], size: int, f: float,
-          i: int) -> int:  # pragma: no cover
-    k = size
-    heap_f[k], heap_i[k] = f, i
-    while k > 0:
-        up = (k - 1) // 2
-        if heap_f[up] < heap_f[k] or (heap_f[up] == heap_f[k] and heap_i[up] <= heap_i[k]):
-            break
-        heap_f[up], heap_f[k] = heap_f[k], heap_f[up]
-        heap_i[up], heap_i[k] = heap_i[k], heap_i[up]
-        k = up
-    return size + 1
-
-
-@numba.njit(cache=True)
-def _pop(heap_f: NDArray[np.float64], heap_i: NDArray[np.int64],
-         size: int) -> tuple[float, int, int]:  # pragma: no cover
-    f, i = heap_f[0], heap_i[0]
-    size -= 1
-    heap_f[0], heap_i[0] = heap_f[size], heap_i[size]
-    k = 0
-    while True:
-        lft, rgt, m = 2 * k + 1, 2 * k + 2, k
-        if lft < size and (heap_f[lft] < heap_f[m] or
-                           (heap_f[lft] == heap_f[m] and heap_i[lft] < heap_i[m])):
-            m = lft
-        if rgt < size and (heap_f[rgt] < heap_f[m] or
-                           (heap_f[rgt] == heap_f[m] and heap_i[rgt] < heap_i[m])):
-            m = rgt
-        if m == k:
-            break
-        heap_f[m], heap_f[k] = heap_f[k], heap_f[m]
-        heap_i[m], heap_i[k] = heap_i[k], heap_i[m]
-        k = m
-    return f, i, size
 
 
 @numba.njit(cache=True)
@@ -214,16 +175,17 @@ def _lazy_theta(pts: NDArray[np.float64], nbr: NDArray[np.int32], step: NDArray[
     h = np.empty(n)
     for i in range(n):
         h[i] = max(_dist(pts, i, t), h_grid[i] / rho)
-    cap = 1 << 12
-    heap_f = np.empty(cap)
-    heap_i = np.empty(cap, np.int64)
-    size = 0
+    # the one indexed heap of aco.search, ordered by (f, point): a point is in it once, with
+    # its best f (what a heap of duplicates pops first, the stale copies skipped)
+    heap = np.empty(n, np.int32)
+    hk = np.empty(n)
+    ht = np.empty(n)
+    pos = np.full(n, -1, np.int32)
     g[s], parent[s] = 0.0, s
-    size = _push(heap_f, heap_i, size, h[s], s)
+    size = heap_push(heap, hk, ht, pos, 0, s, h[s], float(s))
     while size > 0:
-        f, v, size = _pop(heap_f, heap_i, size)
-        if closed[v] or f > g[v] + h[v]:
-            continue
+        v = heap_pop(heap, hk, ht, pos, size)
+        size -= 1
         p = parent[v]
         # Lazy Theta*: prove (on the grid) the parent given on trust, else the best
         # closed neighbour
@@ -252,12 +214,10 @@ def _lazy_theta(pts: NDArray[np.float64], nbr: NDArray[np.int32], step: NDArray[
             c = g[p] + _dist(pts, p, u)
             if c < g[u]:
                 g[u], parent[u] = c, p
-                if size == cap:
-                    cap *= 2
-                    grown_f, grown_i = np.empty(cap), np.empty(cap, np.int64)
-                    grown_f[:size], grown_i[:size] = heap_f[:size], heap_i[:size]
-                    heap_f, heap_i = grown_f, grown_i
-                size = _push(heap_f, heap_i, size, c + h[u], u)
+                if pos[u] >= 0:
+                    heap_decrease(heap, hk, ht, pos, u, c + h[u], float(u))
+                else:
+                    size = heap_push(heap, hk, ht, pos, size, u, c + h[u], float(u))
     if not closed[t]:
         return np.zeros(0, np.int64)
     count = 1

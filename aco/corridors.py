@@ -27,11 +27,9 @@ from antpath.aco.anyangle import any_angle
 from antpath.aco.graph import MoveGraph
 from antpath.aco.smooth import SegmentFree, shortcut
 from antpath.aco.taut import polyline_length, tauten
+from antpath.geometry.lattice import LatticeSpec
 
-__all__ = ["Lattice", "TautResult", "taut_legs"]
-
-#: ``(cells (3,) int, workspace minimum (3,) float64, pitch (3,) float64)`` of a grid.
-Lattice = tuple[tuple[int, int, int], NDArray[np.float64], NDArray[np.float64]]
+__all__ = ["TautResult", "taut_legs"]
 
 
 @dataclass(frozen=True)
@@ -59,7 +57,7 @@ class TautResult:
 def taut_legs(graph: MoveGraph, ends: Sequence[tuple[int, int]],
               h_to: Callable[[int], NDArray[np.float64] | None],
               shortcuts: Sequence[NDArray[np.float64]], segment_free: SegmentFree, *,
-              budget: int, lattice: Lattice | None) -> list[TautResult]:
+              budget: int, lattice: LatticeSpec | None) -> list[TautResult]:
     """Tauten every leg in its best corridor (see the module docstring).
 
     Parameters
@@ -77,9 +75,9 @@ def taut_legs(graph: MoveGraph, ends: Sequence[tuple[int, int]],
         ``(a (M, 3), b (M, 3)) -> (M,) bool``.
     budget : int
         Segment tests per leg.
-    lattice : (cells, lo, pitch) or None
-        The grid's cells per axis, workspace minimum and pitch, for the any-angle search's
-        line of sight; ``None`` skips the search (one corridor).
+    lattice : LatticeSpec or None
+        The grid's frame (``grid.spec``), for the any-angle search's line of sight; ``None``
+        skips the search (one corridor).
 
     Returns
     -------
@@ -97,9 +95,7 @@ def taut_legs(graph: MoveGraph, ends: Sequence[tuple[int, int]],
         h = h_to(t) if len(sc) > 2 and graph.symmetric and budget > 0 and \
             lattice is not None else None
         if h is not None and lattice is not None:
-            cells, lo, pitch = lattice
-            aa = any_angle(graph, s, t, h, segment_free, cells=cells, lo=lo, pitch=pitch,
-                           budget=budget // 2)
+            aa = any_angle(graph, s, t, h, segment_free, lattice=lattice, budget=budget // 2)
             used += aa.tests
             if aa.path is not None and len(aa.path) > 2:
                 xyz = graph.points[aa.path]

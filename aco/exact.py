@@ -5,10 +5,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse.csgraph import dijkstra
 
-from antpath.aco.graph import DENSE_MAX_POINTS, MoveGraph
-from antpath.aco.lattice import cost_to_go_field
+from antpath.aco.graph import MoveGraph
+from antpath.aco.search import search_backend
 
 __all__ = ["HELD_KARP_MAX", "CostToGo", "best_order", "cost_to_go", "held_karp",
            "order_length", "two_opt"]
@@ -40,13 +39,9 @@ class CostToGo:
 
     def __init__(self, graph: MoveGraph, target: int) -> None:
         # Distances *to* the target are distances *from* it on the reversed graph, whose
-        # predecessor of i is the successor of i on a forward shortest path.
-        if graph.lattice is not None and graph.n_points > DENSE_MAX_POINTS:
-            # the implicit lattice: same distances; ties may pick other shortest paths
-            h, pred = cost_to_go_field(graph.lattice, int(target))
-        else:
-            h, pred = dijkstra(graph.csr.T.tocsr(), directed=True, indices=int(target),
-                               return_predecessors=True)
+        # predecessor of i is the successor of i on a forward shortest path. Past the dense
+        # limit the implicit lattice gives the same distances (ties may pick other paths).
+        h, pred = search_backend(graph).field(int(target))
         self.target = int(target)
         self.h = np.asarray(h, np.float64)
         self.next = np.asarray(pred, np.int32)
@@ -66,22 +61,29 @@ def cost_to_go(graph: MoveGraph, target: int) -> CostToGo:
     return CostToGo(graph, target)
 
 
-def order_length(D: NDArray[np.float64], order: NDArray[np.integer] | list[int]) -> float:
-    """Length of a visiting order on a distance matrix.
+def order_length(D: NDArray[np.floating | np.integer],
+                 order: NDArray[np.integer] | list[int], *, closed: bool = False) -> float:
+    """Length of a visiting order on a distance matrix: the one tour-length function.
 
     Parameters
     ----------
-    D : (K, K) float64
-        Distances between waypoints.
+    D : (K, K) float64 or int64
+        Distances between waypoints (``D[i, j]`` from ``i`` to ``j``).
     order : sequence of int
-        0-based waypoints in visiting order (a closed tour repeats its first at the end).
+        0-based waypoints in visiting order (a closed tour may repeat its first at the end).
+    closed : bool, optional
+        Count the edge from the last back to the first as well (a tour given without its
+        repeated start, as :func:`aco.order.local.local_search` holds it).
 
     Returns
     -------
     float
-        ``sum(D[order[a], order[a+1]])``.
+        ``sum(D[order[a], order[a+1]])`` (plus ``D[order[-1], order[0]]`` when ``closed``),
+        summed by numpy in edge order.
     """
     o = np.asarray(order, np.int64)
+    if closed and o.size:
+        o = np.append(o, o[0])
     return float(D[o[:-1], o[1:]].sum())
 
 

@@ -11,34 +11,31 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from antpath.aco.lattice import LatticeMoves, lattice_moves
+from antpath.aco.lattice import MoveBits, move_bits
+from antpath.geometry.lattice import cell_of, index_of, move_length
 
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
 
-__all__ = ["DENSE_MAX_POINTS", "MoveGraph", "MovePatterns", "lattice_patterns", "move_graph",
-           "path_length"]
-
-
-#: Most points the dense neighbour tables (``nbr``, ``step``) and the CSR graph are built for
-#: on a compact grid; past it the searches run on the implicit lattice (:mod:`aco.lattice`).
-DENSE_MAX_POINTS = 8_000_000
+__all__ = ["MoveGraph", "MovePatterns", "bits_patterns", "move_graph", "path_length"]
 
 
 class MoveGraph:
     """The free moves of a grid, as the solvers walk them.
 
-    On a compact grid (connectivity 26, 18 or 6) the graph is its :class:`LatticeMoves`
+    On a compact grid (connectivity 26, 18 or 6) the graph is its :class:`MoveBits`
     (one ``uint32`` of direction bits a point); ``patterns`` are derived from those bits
     directly, and ``nbr``, ``step`` and ``csr`` are built only when asked for (and refused
-    past :data:`DENSE_MAX_POINTS`). On a ``"paper"`` grid ``nbr``/``step`` are built at once.
+    past :data:`geometry.lattice.DENSE_MAX_CELLS`, ``bits.spec.dense`` False; the searches
+    then run on the implicit lattice, see :func:`aco.search.search_backend`). On a
+    ``"paper"`` grid ``nbr``/``step`` are built at once.
 
     Parameters
     ----------
     points, free, S, nbr, step, csr, symmetric
-        The attributes below (``nbr``, ``step``, ``csr`` optional when ``lattice`` is given:
+        The attributes below (``nbr``, ``step``, ``csr`` optional when ``bits`` is given:
         built from it on first use).
-    lattice : LatticeMoves, optional
+    bits : MoveBits, optional
         The kept moves as direction bits (compact grids).
 
     Attributes
@@ -59,21 +56,21 @@ class MoveGraph:
         The same moves as a weighted directed graph.
     symmetric : bool
         Every move has its reverse (true for grids from :mod:`geometry`).
-    lattice : LatticeMoves or None
-        The direction bits (compact grids).
+    bits : MoveBits or None
+        The direction bits and the grid's frame (compact grids).
     """
 
     def __init__(self, points: NDArray[np.float64], free: NDArray[np.bool_],
                  S: NDArray[np.float64], nbr: NDArray[np.int32] | None = None,  # noqa: N803
                  step: NDArray[np.float64] | None = None, csr: sp.csr_array | None = None,
-                 symmetric: bool = True, lattice: LatticeMoves | None = None) -> None:
-        if lattice is None and (nbr is None or step is None) and csr is None:
-            raise ValueError("a MoveGraph needs (nbr, step), a csr or a lattice")
+                 symmetric: bool = True, bits: MoveBits | None = None) -> None:
+        if bits is None and (nbr is None or step is None) and csr is None:
+            raise ValueError("a MoveGraph needs (nbr, step), a csr or move bits")
         self.points = points
         self.free = free
         self.S = S
         self.symmetric = bool(symmetric)
-        self.lattice = lattice
+        self.bits = bits
         self._nbr = nbr
         self._step = step
         self._csr = csr
@@ -86,14 +83,19 @@ class MoveGraph:
     def _tables(self) -> tuple[NDArray[np.int32], NDArray[np.float64]]:
         if self._nbr is not None and self._step is not None:
             return self._nbr, self._step
-        if self.lattice is None:
+        if self.bits is None:
             raise ValueError("this MoveGraph has no neighbour tables")
-        if self.n_points > DENSE_MAX_POINTS:
-            raise ValueError(f"the dense neighbour tables of {self.n_points} points are not "
-                             f"built past {DENSE_MAX_POINTS}; use graph.patterns or "
-                             "aco.lattice")
-        self._nbr, self._step = _lattice_tables(self.lattice, self.patterns.off.shape[1])
+        self._refuse_past_dense("dense neighbour tables")
+        self._nbr, self._step = _bits_tables(self.bits, self.patterns.off.shape[1])
         return self._nbr, self._step
+
+    def _refuse_past_dense(self, what: str) -> None:
+        if self.bits is not None and not self.bits.spec.dense:
+            from antpath.geometry import lattice
+
+            raise ValueError(f"the {what} of {self.n_points} points are not built past "
+                             f"{lattice.DENSE_MAX_CELLS}; use graph.patterns or "
+                             "aco.search.search_backend")
 
     @property
     def nbr(self) -> NDArray[np.int32]:
@@ -111,11 +113,9 @@ class MoveGraph:
         if self._csr is not None:
             return self._csr
         n = self.n_points
-        if self._nbr is None and self.lattice is not None:
-            if n > DENSE_MAX_POINTS:
-                raise ValueError(f"no CSR graph of {n} points (past {DENSE_MAX_POINTS}); "
-                                 "use aco.lattice")
-            indptr, indices, data = _lattice_csr(self.lattice)
+        if self._nbr is None and self.bits is not None:
+            self._refuse_past_dense("CSR graph")
+            indptr, indices, data = _bits_csr(self.bits)
         else:
             nbr, step = self._tables()
             counts = (nbr >= 0).sum(axis=1)
@@ -129,8 +129,8 @@ class MoveGraph:
     @cached_property
     def patterns(self) -> MovePatterns:
         """The rows of ``(nbr, step)`` as shared move patterns (built on first use)."""
-        if self._nbr is None and self.lattice is not None:
-            return lattice_patterns(self.lattice)
+        if self._nbr is None and self.bits is not None:
+            return bits_patterns(self.bits)
         return move_patterns(*self._tables())
 
 
@@ -194,9 +194,9 @@ def move_graph(grid: Grid) -> MoveGraph:
     free = np.asarray(grid.obs) == 1
     S = np.asarray(grid.S, np.float64)
     if getattr(grid, "moves", None) is not None:
-        lat = lattice_moves(grid)
-        return MoveGraph(grid.points, free, S, symmetric=bool(_lattice_symmetric(lat)),
-                         lattice=lat)
+        bits = move_bits(grid)
+        return MoveGraph(grid.points, free, S, symmetric=bool(_bits_symmetric(bits)),
+                         bits=bits)
     points = np.ascontiguousarray(grid.points, np.float64)
     mov = np.ascontiguousarray(grid.mov, np.int32)
     allowed = np.ascontiguousarray(grid.allowed, np.bool_)
@@ -248,7 +248,7 @@ def _compact(mov: NDArray[np.int32], allowed: NDArray[np.bool_], free: NDArray[n
     return nbr, step
 
 
-# ----------------------------------------------------------------- compact (lattice) graphs
+# ------------------------------------------------------------ compact graphs (move bits)
 
 
 def _axis_classes(c: NDArray[np.float64]) -> NDArray[np.int64]:
@@ -267,7 +267,7 @@ def _axis_classes(c: NDArray[np.float64]) -> NDArray[np.int64]:
     return inv.reshape(n).astype(np.int64)
 
 
-def lattice_patterns(lat: LatticeMoves) -> MovePatterns:
+def bits_patterns(lat: MoveBits) -> MovePatterns:
     """:class:`MovePatterns` straight from the direction bits (no ``(N, D)`` table).
 
     A point's moves are fixed by its kept bits and by its coordinates' differences to its
@@ -304,9 +304,7 @@ def _pattern_keys(nx: int, ny: int, nz: int, kept: NDArray[np.uint32], cx_: NDAr
     n = nx * ny * nz
     out = np.empty(n, np.int64)
     for i in numba.prange(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         out[i] = (np.int64(kept[i]) | (cx_[cx] << nd) | (cy_[cy] << (nd + bx))
                   | (cz_[cz] << (nd + bx + by)))
     return out
@@ -333,31 +331,25 @@ def _pattern_rows(nx: int, ny: int, nz: int, offs: NDArray[np.int64], kept: NDAr
     step = np.full((p, width), np.inf)
     for r in range(p):
         i = rep[r]
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         m = 0
         for k in range(offs.shape[0]):
             if (kept[i] >> np.uint32(k)) & np.uint32(1):
                 tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-                off[r, m] = offs[k, 0] + nx * offs[k, 2] + nx * nz * offs[k, 1]
-                d = 0.0
-                d += (xs[tx] - xs[cx]) ** 2
-                d += (ys[ty] - ys[cy]) ** 2
-                d += (zs[tz] - zs[cz]) ** 2
-                step[r, m] = np.sqrt(d)
+                off[r, m] = index_of(offs[k, 0], offs[k, 1], offs[k, 2], nx, nz)
+                step[r, m] = move_length(xs, ys, zs, cx, cy, cz, tx, ty, tz)
                 m += 1
     return off, step
 
 
-def _lattice_tables(lat: LatticeMoves, width: int
+def _bits_tables(lat: MoveBits, width: int
                     ) -> tuple[NDArray[np.int32], NDArray[np.float64]]:
     nx, ny, nz = lat.cells
-    return _lattice_dense(nx, ny, nz, lat.offs, lat.kept, lat.xs, lat.ys, lat.zs, width)
+    return _bits_dense(nx, ny, nz, lat.offs, lat.kept, lat.xs, lat.ys, lat.zs, width)
 
 
 @numba.njit(cache=True)
-def _lattice_dense(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+def _bits_dense(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
                    kept: NDArray[np.uint32], xs: NDArray[np.float64], ys: NDArray[np.float64],
                    zs: NDArray[np.float64], width: int
                    ) -> tuple[NDArray[np.int32], NDArray[np.float64]]:  # pragma: no cover
@@ -365,36 +357,30 @@ def _lattice_dense(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     nbr = np.full((n, width), -1, np.int32)
     step = np.full((n, width), np.inf)
     for i in range(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         m = 0
         for k in range(offs.shape[0]):
             if (kept[i] >> np.uint32(k)) & np.uint32(1):
                 tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-                nbr[i, m] = tx + nx * tz + nx * nz * ty
-                d = 0.0
-                d += (xs[tx] - xs[cx]) ** 2
-                d += (ys[ty] - ys[cy]) ** 2
-                d += (zs[tz] - zs[cz]) ** 2
-                step[i, m] = np.sqrt(d)
+                nbr[i, m] = index_of(tx, ty, tz, nx, nz)
+                step[i, m] = move_length(xs, ys, zs, cx, cy, cz, tx, ty, tz)
                 m += 1
     return nbr, step
 
 
-def _lattice_csr(lat: LatticeMoves) -> tuple[NDArray[np.int64], NDArray[np.int32],
+def _bits_csr(lat: MoveBits) -> tuple[NDArray[np.int64], NDArray[np.int32],
                                              NDArray[np.float64]]:
     counts = _popcounts(lat.kept)
     indptr = np.zeros(lat.n_points + 1, np.int64)
     np.cumsum(counts, out=indptr[1:])
     nx, ny, nz = lat.cells
-    indices, data = _lattice_csr_fill(nx, ny, nz, lat.offs, lat.kept, lat.xs, lat.ys, lat.zs,
+    indices, data = _bits_csr_fill(nx, ny, nz, lat.offs, lat.kept, lat.xs, lat.ys, lat.zs,
                                       indptr)
     return indptr, indices, data
 
 
 @numba.njit(cache=True)
-def _lattice_csr_fill(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+def _bits_csr_fill(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
                       kept: NDArray[np.uint32], xs: NDArray[np.float64],
                       ys: NDArray[np.float64], zs: NDArray[np.float64],
                       indptr: NDArray[np.int64]
@@ -403,24 +389,18 @@ def _lattice_csr_fill(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     indices = np.empty(indptr[n], np.int32)
     data = np.empty(indptr[n], np.float64)
     for i in range(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         w = indptr[i]
         for k in range(offs.shape[0]):
             if (kept[i] >> np.uint32(k)) & np.uint32(1):
                 tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-                indices[w] = tx + nx * tz + nx * nz * ty
-                d = 0.0
-                d += (xs[tx] - xs[cx]) ** 2
-                d += (ys[ty] - ys[cy]) ** 2
-                d += (zs[tz] - zs[cz]) ** 2
-                data[w] = np.sqrt(d)
+                indices[w] = index_of(tx, ty, tz, nx, nz)
+                data[w] = move_length(xs, ys, zs, cx, cy, cz, tx, ty, tz)
                 w += 1
     return indices, data
 
 
-def _lattice_symmetric(lat: LatticeMoves) -> bool:
+def _bits_symmetric(lat: MoveBits) -> bool:
     nx, ny, nz = lat.cells
     return bool(_lat_sym(nx, ny, nz, lat.offs, lat.opp, lat.kept))
 
@@ -433,12 +413,10 @@ def _lat_sym(nx: int, ny: int, nz: int, offs: NDArray[np.int64], opp: NDArray[np
         m = kept[i]
         if m == 0:
             continue
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         for k in range(offs.shape[0]):
             if (m >> np.uint32(k)) & np.uint32(1):
-                j = cx + offs[k, 0] + nx * (cz + offs[k, 2]) + nx * nz * (cy + offs[k, 1])
+                j = index_of(cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2], nx, nz)
                 if not (kept[j] >> np.uint32(opp[k])) & np.uint32(1):
                     return False
     return True

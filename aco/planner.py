@@ -324,8 +324,6 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
     t_taut = time.perf_counter()
     if smoothing == "taut" and segment_free is not None:
         ends = [(int(path[0]), int(path[-1])) for path, _, _ in paths]
-        lattice = (tuple(int(c) for c in grid.cells), np.asarray(grid.workspace_min, float),
-                   np.asarray(grid.pitch, float))
         # the any-angle search steers by the leg's cost-to-go field: free where the plan
         # already has it (manual mode), else paid for on at most FIELD_LEGS legs (a
         # Dijkstra each; the many-target auto mode finds its legs without fields)
@@ -335,7 +333,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
             return legs.field(t).h if t in legs.fields or len(fresh) <= FIELD_LEGS else None
 
         taut = taut_legs(graph, ends, h_to, coords, segment_free, budget=budget,
-                         lattice=lattice)  # type: ignore[arg-type]
+                         lattice=grid.spec)
         coords = [r.xyz for r in taut]
         gains = [r.gain for r in taut]
         # a taut vertex lies off the lattice: its point is the one whose cell holds it

@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 
 from antpath.geometry.errors import GridLimitError
+from antpath.geometry.lattice import DENSE_MAX_CELLS
 
 __all__ = ["DEFAULT_MAX_MEMORY", "SLAB_CELLS", "check_budget", "format_bytes", "grid_memory",
            "parse_bytes"]
@@ -62,7 +63,7 @@ def grid_memory(cells: tuple[int, int, int], connectivity: str, *,
         build = grid + slab * _SLAB
         # up to 8 M points the planner keeps scipy's Dijkstra on a CSR graph (and its
         # transpose): 26 moves x 12 bytes, twice
-        plan = grid + n * (_PLAN + (_CSR if n <= 8_000_000 else 0))
+        plan = grid + n * (_PLAN + (_CSR if n <= DENSE_MAX_CELLS else 0))
     return {"grid": grid, "build": build, "plan": plan, "need": max(build, plan)}
 
 

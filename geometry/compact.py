@@ -8,7 +8,10 @@ occupancy (``obs``, one byte a cell) and ``moves``, a ``uint32`` per cell whose 
 ``allowed`` of direction ``k``. Everything else (``mov``, ``allowed``, ``S``, coordinates, the
 paper's numbering) is computed from them, bit for bit what the dense tables hold.
 
-The ``"paper"`` connectivity (``9*nz`` moves a point) keeps its dense tables.
+The ``"paper"`` connectivity (``9*nz`` moves a point) keeps its dense tables; the compact
+ones are :data:`geometry.lattice.COMPACT_CONNECTIVITIES`. The kernels walk the lattice with
+the inlined helpers of :mod:`geometry.lattice` (:func:`~geometry.lattice.cell_of`,
+:func:`~geometry.lattice.neighbour`, :func:`~geometry.lattice.index_of`).
 """
 
 from __future__ import annotations
@@ -18,13 +21,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.geometry._threads import threads_for
-from antpath.geometry.lattice import _offsets
+from antpath.geometry.lattice import _offsets, cell_of, index_of, neighbour
 
-__all__ = ["LATTICE", "dense_allowed", "directions", "edge_pairs", "lattice_safety",
-           "mask_of_allowed", "mask_of_endpoints", "popcount"]
-
-#: Connectivities with a compact (bit mask) representation.
-LATTICE = ("26", "18", "6")
+__all__ = ["dense_allowed", "directions", "edge_pairs", "lattice_safety", "mask_of_allowed",
+           "mask_of_endpoints", "popcount"]
 
 
 def directions(connectivity: str) -> NDArray[np.int64]:
@@ -51,14 +51,12 @@ def _mask_of_allowed(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     out = np.zeros(rows, np.uint32)
     for r in nb.prange(rows):
         i = row0 + r
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         c = 1
         m = np.uint32(0)
         for k in range(offs.shape[0]):
-            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
+            tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+            if inside:
                 if allowed[i, c]:
                     m |= np.uint32(1) << np.uint32(k)
                 c += 1
@@ -100,14 +98,12 @@ def _dense_allowed(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     n = nx * ny * nz
     out = np.zeros((n, offs.shape[0] + 1), np.bool_)
     for i in nb.prange(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         c = 1
         m = moves[i]
         for k in range(offs.shape[0]):
-            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
+            tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+            if inside:
                 out[i, c] = (m >> np.uint32(k)) & np.uint32(1)
                 c += 1
     return out
@@ -143,16 +139,14 @@ def _safety(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     n = nx * ny * nz
     out = np.empty(n, np.float64)
     for i in nb.prange(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         v = 0
         u = 0
         for k in range(offs.shape[0]):
-            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
+            tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+            if inside:
                 v += 1
-                if obs[tx + nx * tz + nx * nz * ty] == 0:
+                if obs[index_of(tx, ty, tz, nx, nz)] == 0:
                     u += 1
         out[i] = (v - u) / v if v > 0 else 1.0
     return out
@@ -190,14 +184,12 @@ def _endpoints(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     for i in nb.prange(n):
         if obs[i] != 1:
             continue
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         m = np.uint32(0)
         for k in range(offs.shape[0]):
-            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
-                if obs[tx + nx * tz + nx * nz * ty] == 1:
+            tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+            if inside:
+                if obs[index_of(tx, ty, tz, nx, nz)] == 1:
                     m |= np.uint32(1) << np.uint32(k)
         out[i] = m
     return out
@@ -250,13 +242,11 @@ def _edge_pairs(nx: int, ny: int, nz: int, offs: NDArray[np.int64],
     for i in nb.prange(nx * ny * nz):
         c = 0
         if obs[i] == 1:
-            cx = i % nx
-            cz = (i // nx) % nz
-            cy = i // (nx * nz)
+            cx, cy, cz = cell_of(i, nx, nz)
             for k in range(offs.shape[0]):
-                tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-                if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
-                    if obs[tx + nx * tz + nx * nz * ty] == 1:
+                tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+                if inside:
+                    if obs[index_of(tx, ty, tz, nx, nz)] == 1:
                         c += 1
         total += c
     return total // 2

@@ -19,9 +19,9 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from antpath.geometry import lattice
 from antpath.geometry.budget import SLAB_CELLS, format_bytes
 from antpath.geometry.compact import (
-    LATTICE,
     dense_allowed,
     edge_pairs,
     lattice_safety,
@@ -31,7 +31,9 @@ from antpath.geometry.compact import (
 )
 from antpath.geometry.errors import GeometryError, GridLimitError
 from antpath.geometry.lattice import (
+    COMPACT_CONNECTIVITIES,
     CONNECTIVITIES,
+    LatticeSpec,
     elements,
     endpoint_mask,
     move_table,
@@ -44,14 +46,12 @@ if TYPE_CHECKING:
     from antpath.geometry.collision import World
     from antpath.geometry.scene import Scene
 
-__all__ = ["DENSE_MAX_CELLS", "Grid", "build_grid", "grid_from_obs", "load_npz", "make_grid",
+__all__ = ["Grid", "build_grid", "grid_from_obs", "load_npz", "make_grid",
            "read_pre_txt", "save_npz", "write_pre_txt"]
 
 NPZ_FORMAT = "antpath-grid/2"
 #: Formats :func:`load_npz` reads (``/1`` held the dense tables).
 NPZ_FORMATS = ("antpath-grid/1", NPZ_FORMAT)
-#: Most cells the dense tables (``mov``, ``allowed``, the txt export) are produced for.
-DENSE_MAX_CELLS = 8_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,7 +62,7 @@ class Grid:
     ``uint32`` of direction bits per cell (:mod:`geometry.compact`); for ``"paper"`` the
     dense ``allowed`` table. ``points``, ``mov``, ``allowed`` and ``S`` are computed on first
     use (bit for bit what the dense grid stored); ``mov`` and ``allowed`` are refused past
-    :data:`DENSE_MAX_CELLS` cells.
+    :data:`geometry.lattice.DENSE_MAX_CELLS` cells (``spec.dense``).
 
     Attributes
     ----------
@@ -115,10 +115,16 @@ class Grid:
         """True when the moves are bit masks (a lattice connectivity)."""
         return self.moves is not None
 
+    @cached_property
+    def spec(self) -> LatticeSpec:
+        """The grid's frame: corners, cells and connectivity (:class:`LatticeSpec`)."""
+        return LatticeSpec(self.workspace_min, self.workspace_max, self.cells,
+                           self.connectivity)
+
     @property
     def pitch(self) -> NDArray[np.float64]:
-        """Cell size along X, Y, Z, ``(3,) float64``."""
-        return (self.workspace_max - self.workspace_min) / np.asarray(self.cells, np.float64)
+        """Cell size along X, Y, Z, ``(3,) float64`` (a copy of ``spec.pitch``)."""
+        return self.spec.pitch.copy()
 
     @property
     def free(self) -> NDArray[np.bool_]:
@@ -131,10 +137,10 @@ class Grid:
         return point_coordinates(self.workspace_min, self.workspace_max, self.cells)
 
     def _dense(self, what: str) -> None:
-        if self.n_points > DENSE_MAX_CELLS:
+        if not self.spec.dense:
             raise GridLimitError(
                 f"the dense {what} table of {self.n_points} cells is not produced past "
-                f"{DENSE_MAX_CELLS} cells; use grid.moves (one bit per direction)",
+                f"{lattice.DENSE_MAX_CELLS} cells; use grid.moves (one bit per direction)",
                 field=what)
 
     @cached_property
@@ -173,14 +179,7 @@ class Grid:
         (M,) int64
             Point indices, ``-1`` for positions outside the workspace (or non-finite).
         """
-        p = np.atleast_2d(np.asarray(xyz, np.float64))
-        inside = np.all(np.isfinite(p), axis=1)
-        inside &= np.all((p >= self.workspace_min) & (p <= self.workspace_max), axis=1)
-        rel = np.where(inside[:, None], (p - self.workspace_min) / self.pitch, 0.0)
-        c = np.minimum(np.floor(rel).astype(np.int64), np.asarray(self.cells) - 1)
-        nx, _, nz = self.cells
-        idx = c[:, 0] + nx * c[:, 2] + nx * nz * c[:, 1]
-        return np.where(inside, idx, -1)
+        return self.spec.locate(xyz)
 
     def edge_count(self) -> int:
         """Number of allowed directed moves (each undirected edge counts twice)."""
@@ -239,7 +238,7 @@ def make_grid(lo: NDArray[np.float64], hi: NDArray[np.float64], cells: Any, conn
     cells3 = _cells3(cells)
     obs8 = np.ascontiguousarray(obs).astype(np.uint8, copy=False)
     table = None
-    if connectivity in LATTICE:
+    if connectivity in COMPACT_CONNECTIVITIES:
         if moves is None:
             assert allowed is not None
             moves = mask_of_allowed(cells3, connectivity, allowed)
@@ -288,7 +287,7 @@ def grid_from_obs(lo: NDArray[np.float64], hi: NDArray[np.float64],
                              connectivity]).encode())
         h.update(obs8.tobytes())
         content_hash = h.hexdigest()
-    if connectivity in LATTICE:
+    if connectivity in COMPACT_CONNECTIVITIES:
         return make_grid(lo, hi, cells, connectivity, obs8,
                          moves=mask_of_endpoints(_cells3(cells), connectivity, obs8),
                          content_hash=content_hash)
@@ -353,8 +352,8 @@ def build_grid(scene: Scene, *, world: World | None = None, slab_cells: int = SL
              if getattr(ob, "indices", None) is not None]
     marked = np.unique(np.concatenate(marks)) if marks else np.zeros(0, np.int64)
     obs = np.empty(n, np.uint8)
-    moves = np.empty(n, np.uint32) if conn in LATTICE else None
-    table = None if conn in LATTICE else np.empty((n, 9 * nz), np.bool_)
+    moves = np.empty(n, np.uint32) if conn in COMPACT_CONNECTIVITIES else None
+    table = None if conn in COMPACT_CONNECTIVITIES else np.empty((n, 9 * nz), np.bool_)
     layers = max(1, int(slab_cells) // max(plane, 1))
     starts = list(range(0, ny, layers))
     t_occ = t_edges = 0.0
@@ -395,7 +394,7 @@ def build_grid(scene: Scene, *, world: World | None = None, slab_cells: int = SL
     _ = grid.S
     t4 = time.perf_counter()
     free = int(obs.sum())
-    pairs = edge_pairs(cells, conn, obs) if conn in LATTICE else int(
+    pairs = edge_pairs(cells, conn, obs) if conn in COMPACT_CONNECTIVITIES else int(
         np.count_nonzero(endpoint_mask(grid.mov, obs))) // 2
     grid.stats.update({
         "cells": n, "free": free, "blocked": n - free, "edges": grid.edge_count() // 2,
@@ -469,7 +468,7 @@ def load_npz(file: IO[bytes]) -> Grid:
                 allowed = z["allowed"].astype(bool)
             else:
                 obs = np.unpackbits(z["obs"], count=n).astype(np.uint8)
-                if conn in LATTICE:
+                if conn in COMPACT_CONNECTIVITIES:
                     moves = z["moves"].astype(np.uint32)
                 else:
                     shape = tuple(int(v) for v in meta["table_shape"])
@@ -512,13 +511,13 @@ def write_pre_txt(grid: Grid, file: IO[str]) -> None:
     Raises
     ------
     GridLimitError
-        The grid has more than :data:`DENSE_MAX_CELLS` cells (the file would hold about
-        400 bytes a cell; nothing is written).
+        The grid has more than :data:`geometry.lattice.DENSE_MAX_CELLS` cells (the file
+        would hold about 400 bytes a cell; nothing is written).
     """
-    if grid.n_points > DENSE_MAX_CELLS:
+    if not grid.spec.dense:
         raise GridLimitError(
             f"the pre-processor txt of {grid.n_points} cells (about "
-            f"{format_bytes(400.0 * grid.n_points)}) is not written past {DENSE_MAX_CELLS} "
+            f"{format_bytes(400.0 * grid.n_points)}) is not written past {lattice.DENSE_MAX_CELLS} "
             f"cells; save the grid as .npz instead", field="txt")
     nodes = node_coordinates(grid.workspace_min, grid.workspace_max, grid.cells)
     num = np.arange(1, nodes.shape[0] + 1, dtype=np.float64)[:, None]

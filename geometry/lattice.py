@@ -1,12 +1,22 @@
-"""The paper's lattice: node, element and movement-point numbering, and the move tables.
+"""The lattice: the grid's frame, its numbering and move tables, and the neighbour kernel.
 
-Numbering follows section 2.1 of the seed paper: X varies fastest, then Z, then Y. Cells (the
-paper's rectangular prisms) along each axis are ``nx, ny, nz``; a movement point is the centre
-of a cell. The 0-based array index of the point in cell ``(cx, cy, cz)`` is
-``cx + nx*cz + nx*nz*cy``; users see that index plus one.
+"Lattice" means one thing in this package: the regular arrangement of cells of a grid, its
+frame :class:`LatticeSpec` (workspace corners, cells per axis, connectivity) and what follows
+from it (pitch, point numbering, move directions). Numbering follows section 2.1 of the seed
+paper: X varies fastest, then Z, then Y. Cells (the paper's rectangular prisms) along each
+axis are ``nx, ny, nz``; a movement point is the centre of a cell. The 0-based array index of
+the point in cell ``(cx, cy, cz)`` is ``cx + nx*cz + nx*nz*cy``; users see that index plus one.
+
+The index arithmetic inside numba kernels is written once, here: :func:`cell_of`,
+:func:`index_of`, :func:`neighbour` and :func:`move_length` are ``inline="always"`` helpers
+that every kernel walking the lattice (here, :mod:`geometry.compact`, :mod:`aco.lattice`,
+:mod:`aco.graph`) calls, so they compile to the same code as the arithmetic written out.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
 
 import numba as nb
 import numpy as np
@@ -15,12 +25,19 @@ from numpy.typing import NDArray
 from antpath.geometry._threads import threads_for
 
 __all__ = [
+    "COMPACT_CONNECTIVITIES",
     "CONNECTIVITIES",
+    "DENSE_MAX_CELLS",
+    "LatticeSpec",
     "axis_coordinates",
+    "cell_of",
     "cell_indices",
     "elements",
     "endpoint_mask",
+    "index_of",
+    "move_length",
     "move_table",
+    "neighbour",
     "node_coordinates",
     "point_coordinates",
     "point_index",
@@ -28,11 +45,184 @@ __all__ = [
 ]
 
 CONNECTIVITIES = ("26", "18", "6", "paper")
+#: Connectivities whose moves are a fixed set of directions (one bit each, :mod:`.compact`).
+COMPACT_CONNECTIVITIES = ("26", "18", "6")
+
+#: The one dense limit: most cells (= movement points) for which anything with a row per
+#: point and a column per move is built: the ``mov``/``allowed`` tables and the txt export
+#: (:mod:`geometry.grid`), the ``nbr``/``step`` tables and the CSR graph (:mod:`aco.graph`).
+#: Past it the grid keeps its bits only and every search runs on the implicit lattice; the
+#: choice is :attr:`LatticeSpec.dense`, read when a search backend is picked
+#: (:func:`aco.search.search_backend`).
+DENSE_MAX_CELLS = 8_000_000
 
 # In-plane (same Z) neighbours in the paper's order (section 2.1.2, Figure 5): first the
 # perpendicular ones counter-clockwise starting from the one below (-Y), then the diagonals
 # counter-clockwise starting from the lower right. Offsets are (dx, dy).
 _PAPER_PLANE = ((0, -1), (1, 0), (0, 1), (-1, 0), (1, -1), (1, 1), (-1, 1), (-1, -1))
+
+
+@nb.njit(cache=True, inline="always")
+def cell_of(i: int, nx: int, nz: int) -> tuple[int, int, int]:  # pragma: no cover
+    """Cell ``(cx, cy, cz)`` of the 0-based point ``i`` (numba, inlined)."""
+    return i % nx, i // (nx * nz), (i // nx) % nz
+
+
+@nb.njit(cache=True, inline="always")
+def index_of(cx: int, cy: int, cz: int, nx: int, nz: int) -> int:  # pragma: no cover
+    """0-based point of cell ``(cx, cy, cz)``: ``cx + nx*cz + nx*nz*cy`` (numba, inlined)."""
+    return cx + nx * cz + nx * nz * cy
+
+
+@nb.njit(cache=True, inline="always")
+def neighbour(cx: int, cy: int, cz: int, offs: NDArray[np.int64], k: int, nx: int, ny: int,
+              nz: int) -> tuple[int, int, int, bool]:  # pragma: no cover
+    """Cell one move along direction ``k`` (row ``k`` of ``offs``) and whether it is inside.
+
+    The neighbour enumeration of every lattice kernel is ``for k in range(D)`` over this.
+    """
+    tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
+    return tx, ty, tz, (0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz)
+
+
+@nb.njit(cache=True, inline="always")
+def move_length(xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+                cx: int, cy: int, cz: int, tx: int, ty: int,
+                tz: int) -> float:  # pragma: no cover
+    """Length of the move between two cell centres, ``sqrt(dx^2 + dy^2 + dz^2)`` in that order.
+
+    ``xs, ys, zs`` are the axes' centre coordinates (:func:`axis_coordinates`); the sum's
+    order is the move graph's, so every kernel gets the same bits.
+    """
+    d = 0.0
+    d += (xs[tx] - xs[cx]) ** 2
+    d += (ys[ty] - ys[cy]) ** 2
+    d += (zs[tz] - zs[cz]) ** 2
+    return np.sqrt(d)
+
+
+@dataclass(frozen=True, eq=False)
+class LatticeSpec:
+    """The frame of a grid: workspace corners, cells per axis and connectivity.
+
+    Everything a search or a line-of-sight test needs to go between point indices, cells
+    and coordinates travels as one of these (``Grid.spec``), never as loose tuples.
+
+    Parameters
+    ----------
+    lo, hi : (3,) float64
+        Workspace corners (``lo < hi``).
+    cells : tuple of int
+        ``(nx, ny, nz)``, cells along X, Y and Z (each >= 1).
+    connectivity : {"26", "18", "6", "paper"}
+        The move neighbourhood.
+
+    Attributes
+    ----------
+    lo, hi : (3,) float64
+        As given (read-only copies).
+    cells : tuple of int
+        As given.
+    connectivity : str
+        As given.
+    """
+
+    lo: NDArray[np.float64]
+    hi: NDArray[np.float64]
+    cells: tuple[int, int, int]
+    connectivity: str
+
+    def __post_init__(self) -> None:
+        """Normalise the arrays (read-only float64) and check the shape of the frame."""
+        cells = tuple(int(c) for c in self.cells)
+        if len(cells) != 3 or min(cells) < 1:
+            raise ValueError(f"cells must be three integers >= 1, got {self.cells!r}")
+        if self.connectivity not in CONNECTIVITIES:
+            raise ValueError(f"unknown connectivity {self.connectivity!r}")
+        for name in ("lo", "hi"):
+            a = np.array(getattr(self, name), np.float64).reshape(3)
+            a.flags.writeable = False
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "cells", cells)
+
+    @property
+    def n_points(self) -> int:
+        """Number of cells (movement points) ``N = nx * ny * nz``."""
+        nx, ny, nz = self.cells
+        return nx * ny * nz
+
+    @property
+    def dense(self) -> bool:
+        """True when the dense tables may be built (``N <=`` :data:`DENSE_MAX_CELLS`)."""
+        return self.n_points <= DENSE_MAX_CELLS
+
+    @property
+    def compact(self) -> bool:
+        """True when the moves are a fixed set of directions (connectivity 26, 18 or 6)."""
+        return self.connectivity in COMPACT_CONNECTIVITIES
+
+    @cached_property
+    def pitch(self) -> NDArray[np.float64]:
+        """``(3,) float64`` cell size, ``(hi - lo) / cells``."""
+        return (self.hi - self.lo) / np.asarray(self.cells, np.float64)
+
+    @cached_property
+    def axes(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Cell-centre coordinates along X, Y and Z (:func:`axis_coordinates`)."""
+        xs, ys, zs = axis_coordinates(self.lo, self.hi, self.cells)
+        return xs, ys, zs
+
+    @cached_property
+    def directions(self) -> NDArray[np.int64]:
+        """``(D, 3) int64`` move offsets ``(dx, dy, dz)`` in table order (bit ``k`` = row ``k``).
+
+        Raises
+        ------
+        ValueError
+            On the ``"paper"`` connectivity (its moves are not a fixed set of offsets).
+        """
+        if not self.compact:
+            raise ValueError(f"connectivity {self.connectivity!r} has no fixed directions")
+        return np.asarray(_offsets(self.connectivity), np.int64)
+
+    @cached_property
+    def opposite(self) -> NDArray[np.int64]:
+        """``(D,) int64`` index of the direction opposite to each of :attr:`directions`."""
+        offs = self.directions
+        return np.array([int(np.flatnonzero((offs == -o).all(axis=1))[0]) for o in offs],
+                        np.int64)
+
+    def index(self, cx: NDArray[np.int64], cy: NDArray[np.int64],
+              cz: NDArray[np.int64]) -> NDArray[np.int64]:
+        """0-based points of cells (see :func:`point_index`)."""
+        return point_index(cx, cy, cz, self.cells)
+
+    def locate(self, xyz: NDArray[np.float64]) -> NDArray[np.int64]:
+        """0-based point of the cell containing each position.
+
+        Parameters
+        ----------
+        xyz : (M, 3) float64
+            World positions. A position on a shared face belongs to the higher cell, the
+            workspace's upper faces to the last cell.
+
+        Returns
+        -------
+        (M,) int64
+            Point indices, ``-1`` for positions outside the workspace (or non-finite).
+        """
+        p = np.atleast_2d(np.asarray(xyz, np.float64))
+        inside = np.all(np.isfinite(p), axis=1)
+        inside &= np.all((p >= self.lo) & (p <= self.hi), axis=1)
+        rel = np.where(inside[:, None], (p - self.lo) / self.pitch, 0.0)
+        c = np.minimum(np.floor(rel).astype(np.int64), np.asarray(self.cells) - 1)
+        return np.where(inside, self.index(c[:, 0], c[:, 1], c[:, 2]), -1)
+
+    def decode(self, i: NDArray[np.integer]) -> tuple[NDArray[np.int64], ...]:
+        """Cells ``(cx, cy, cz)`` of 0-based points, each ``int64`` of ``i``'s shape."""
+        nx, _, nz = self.cells
+        i = np.asarray(i, np.int64)
+        return i % nx, i // (nx * nz), (i // nx) % nz
 
 
 def point_index(cx: NDArray[np.int64], cy: NDArray[np.int64], cz: NDArray[np.int64],
@@ -204,15 +394,13 @@ def _lattice_table(nx: int, ny: int, nz: int, offs: NDArray[np.int64]) -> NDArra
     width = offs.shape[0] + 1
     out = np.empty((n, width), np.int32)
     for i in nb.prange(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         out[i, 0] = i + 1
         c = 1
         for k in range(offs.shape[0]):
-            tx, ty, tz = cx + offs[k, 0], cy + offs[k, 1], cz + offs[k, 2]
-            if 0 <= tx < nx and 0 <= ty < ny and 0 <= tz < nz:
-                out[i, c] = tx + nx * tz + nx * nz * ty + 1
+            tx, ty, tz, inside = neighbour(cx, cy, cz, offs, k, nx, ny, nz)
+            if inside:
+                out[i, c] = index_of(tx, ty, tz, nx, nz) + 1
                 c += 1
         out[i, c:] = 0
     return out
@@ -224,15 +412,13 @@ def _paper_table(nx: int, ny: int, nz: int, plane: NDArray[np.int64]) -> NDArray
     n = nx * ny * nz
     out = np.empty((n, 9 * nz), np.int32)
     for i in range(n):
-        cx = i % nx
-        cz = (i // nx) % nz
-        cy = i // (nx * nz)
+        cx, cy, cz = cell_of(i, nx, nz)
         out[i, 0] = i + 1
         c = 1
         for k in range(plane.shape[0]):
             tx, ty = cx + plane[k, 0], cy + plane[k, 1]
             if 0 <= tx < nx and 0 <= ty < ny:
-                out[i, c] = tx + nx * cz + nx * nz * ty + 1
+                out[i, c] = index_of(tx, ty, cz, nx, nz) + 1
                 c += 1
         for k in range(plane.shape[0] + 1):
             tx, ty = cx, cy
@@ -242,7 +428,7 @@ def _paper_table(nx: int, ny: int, nz: int, plane: NDArray[np.int64]) -> NDArray
                 continue
             for level in range(nz):
                 if level != cz:
-                    out[i, c] = tx + nx * level + nx * nz * ty + 1
+                    out[i, c] = index_of(tx, ty, level, nx, nz) + 1
                     c += 1
         out[i, c:] = 0
     return out

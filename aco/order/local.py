@@ -5,7 +5,8 @@ A tour of ``n`` nodes is ``t`` of shape ``(n + 1,)`` with ``t[n] == t[0]``; edge
 possibly asymmetric matrices: the prefix sums ``F`` (forward) and ``B`` (backward) of the
 edge lengths give the cost of walking a segment the other way in O(1). Improving moves are
 looked for around the nodes of a queue (don't-look bits): a node leaves the queue when no
-move around it improves, and the ends of every changed edge go back in.
+move around it improves, and the ends of every changed edge go back in. A tour's length is
+:func:`aco.exact.order_length` with ``closed=True``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["local_search", "tour_length"]
+__all__ = ["local_search"]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -183,25 +184,6 @@ def _local_search(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np
         elif or_opt and _try_or_opt(D, cand, t, pos, F, B, queue, inq, state, buf, a, eps):
             _push(queue, inq, state, a)
     return F[n]
-
-
-def tour_length(D: NDArray[np.float64], tour: NDArray[np.integer]) -> float:
-    """Length of a closed tour.
-
-    Parameters
-    ----------
-    D : (n, n) float64
-        Distances (``D[i, j]`` from ``i`` to ``j``).
-    tour : (n,) int
-        Every node once; the edge back to ``tour[0]`` is counted.
-
-    Returns
-    -------
-    float
-        ``sum(D[tour[m], tour[m+1]])`` including the closing edge.
-    """
-    t = np.asarray(tour, np.int64)
-    return float(D[t, np.roll(t, -1)].sum())
 
 
 def local_search(D: NDArray[np.float64], tour: NDArray[np.integer], cand: NDArray[np.int64],

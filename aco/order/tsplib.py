@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.aco.errors import ACOError
+from antpath.aco.exact import order_length
 
 __all__ = ["MAX_DIMENSION", "Instance", "distances", "parse", "read", "tour_length"]
 
@@ -286,6 +287,8 @@ def read(path: str | Path) -> Instance:
 
 
 def tour_length(matrix: NDArray[np.int64], tour: NDArray[np.integer] | list[int]) -> int:
-    """TSPLIB length of a closed tour: the sum of its ``n`` integer edges (0-based nodes)."""
-    t = np.asarray(tour, np.int64)
-    return int(matrix[t, np.roll(t, -1)].sum())
+    """TSPLIB length of a closed tour: the sum of its ``n`` integer edges (0-based nodes).
+
+    :func:`aco.exact.order_length` with ``closed=True``, as the integer TSPLIB reports.
+    """
+    return int(order_length(matrix, tour, closed=True))

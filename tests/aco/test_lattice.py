@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-import antpath.aco.exact as exact_mod
+import antpath.geometry.lattice as lattice_mod
 from antpath.aco import scenes
 from antpath.aco.exact import CostToGo
 from antpath.aco.graph import move_graph, path_length
@@ -54,7 +54,7 @@ def test_cost_to_go_past_the_csr_limit_runs_on_the_lattice(monkeypatch):
     grid, wps = scenes.walled_cube(14)
     g = move_graph(grid)
     ref = CostToGo(g, int(wps[1]))
-    monkeypatch.setattr(exact_mod, "DENSE_MAX_POINTS", 10)
+    monkeypatch.setattr(lattice_mod, "DENSE_MAX_CELLS", 10)
     big = CostToGo(move_graph(grid), int(wps[1]))
     np.testing.assert_array_equal(big.h, ref.h)
     path = big.path_from(int(wps[0]))
@@ -75,13 +75,11 @@ def test_unreachable_and_bad_points():
 def test_plan_past_the_csr_limit(monkeypatch):
     """The whole planner on the implicit lattice (as on grids over 8 M points)."""
     import antpath.aco as aco
-    import antpath.aco.graph as graph_mod
 
     grid, wps = scenes.walled_cube(14)
     ref = aco.plan(grid, wps[:3], preset="default", params={"colonies": 3, "ants": 6},
                    rng=np.random.default_rng(1))
-    monkeypatch.setattr(exact_mod, "DENSE_MAX_POINTS", 10)
-    monkeypatch.setattr(graph_mod, "DENSE_MAX_POINTS", 10)
+    monkeypatch.setattr(lattice_mod, "DENSE_MAX_CELLS", 10)
     got = aco.plan(grid, wps[:3], preset="default", params={"colonies": 3, "ants": 6},
                    rng=np.random.default_rng(1))
     g = move_graph(grid)
@@ -91,13 +89,13 @@ def test_plan_past_the_csr_limit(monkeypatch):
         assert b.optimum == pytest.approx(a.optimum, rel=1e-12)
         assert b.grid_length >= b.optimum * (1 - 1e-12)
     ok = move_graph(grid)
-    monkeypatch.setattr(graph_mod, "DENSE_MAX_POINTS", 10**9)
+    monkeypatch.setattr(lattice_mod, "DENSE_MAX_CELLS", 10**9)
     for i, j in zip(got.points[:-1], got.points[1:], strict=True):
         assert j in ok.nbr[i]
 
 
 def test_huge_page_work_arrays_give_the_same_answers(monkeypatch):
-    import antpath.aco.lattice as lat_mod
+    import antpath.aco.search as lat_mod
 
     grid, wps = scenes.walled_cube(14)
     ref = dijkstra_rows(grid, wps[:2], wps)

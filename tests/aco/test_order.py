@@ -12,7 +12,7 @@ from antpath.aco.errors import ParameterError
 from antpath.aco.exact import held_karp, order_length
 from antpath.aco.order import OrderOptions, find_order
 from antpath.aco.order.colony import candidates, nearest_neighbour
-from antpath.aco.order.local import local_search, tour_length
+from antpath.aco.order.local import local_search
 
 ANTS = OrderOptions(exact_max=0, stall=40, seconds=None)  # always the ants, never HK
 
@@ -98,8 +98,8 @@ def test_local_search_reaches_a_two_opt_optimum_and_never_worsens():
     t0 = nearest_neighbour(D, 0)
     t, length = local_search(D, t0, candidates(D, 39))
     assert t[0] == 0 and sorted(t) == list(range(40))
-    assert length == pytest.approx(tour_length(D, t), rel=1e-12)
-    assert length <= tour_length(D, t0)
+    assert length == pytest.approx(order_length(D, t, closed=True), rel=1e-12)
+    assert length <= order_length(D, t0, closed=True)
     n = len(t)
     for i, j in itertools.combinations(range(n), 2):  # no improving 2-opt move is left
         if j - i < 2 or (i == 0 and j == n - 1):
@@ -111,7 +111,7 @@ def test_local_search_reaches_a_two_opt_optimum_and_never_worsens():
 def test_asymmetric_local_search_pays_for_reversals():
     D = matrix(30, 5, True)
     t, length = local_search(D, nearest_neighbour(D, 0), candidates(D, 10))
-    assert length == pytest.approx(tour_length(D, t), rel=1e-12)
+    assert length == pytest.approx(order_length(D, t, closed=True), rel=1e-12)
 
 
 def test_bad_input_is_refused():

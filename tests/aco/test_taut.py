@@ -91,8 +91,7 @@ def test_any_angle_in_an_open_cube_is_one_straight_link():
         asked.append(len(a))
         return np.ones(len(a), bool)
 
-    r = any_angle(graph, s, t, CostToGo(graph, t).h, judge, cells=grid.cells,
-                  lo=grid.workspace_min, pitch=grid.pitch, budget=100)
+    r = any_angle(graph, s, t, CostToGo(graph, t).h, judge, lattice=grid.spec, budget=100)
     assert r.path is not None and r.path.tolist() == [s, t]
     assert r.length == pytest.approx(float(np.linalg.norm(grid.points[t] - grid.points[s])))
     assert r.tests == 1 and asked == [1]  # the one link, proven by the exact test
@@ -105,8 +104,8 @@ def test_any_angle_links_are_moves_or_proven(like, half):
     judge = CellJudge(grid, half)  # 0.6: stricter than the search's own line of sight
     for s, t in zip(wps[:-1], wps[1:], strict=True):
         h = CostToGo(graph, int(t)).h
-        r = any_angle(graph, int(s), int(t), h, judge, cells=grid.cells,
-                      lo=grid.workspace_min, pitch=grid.pitch, budget=10_000, rounds=6)
+        r = any_angle(graph, int(s), int(t), h, judge, lattice=grid.spec, budget=10_000,
+                      rounds=6)
         if r.path is None:
             assert half > 0.3  # only a judge stricter than the grid may defeat it
             continue

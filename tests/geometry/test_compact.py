@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-import antpath.geometry.grid as grid_mod
+import antpath.geometry.lattice as lattice_mod
 from antpath.aco import scenes
 from antpath.geometry.budget import check_budget, grid_memory, parse_bytes
 from antpath.geometry.errors import GridLimitError
@@ -58,7 +58,7 @@ def test_npz_v2_round_trip_and_v1_files_still_load(conn):
 
 def test_dense_tables_and_txt_are_refused_past_the_limit(monkeypatch):
     g = scenes.walled_cube(6)[0]
-    monkeypatch.setattr(grid_mod, "DENSE_MAX_CELLS", 100)
+    monkeypatch.setattr(lattice_mod, "DENSE_MAX_CELLS", 100)
     with pytest.raises(GridLimitError, match="not written past 100 cells") as e:
         write_pre_txt(g, io.StringIO())
     assert e.value.field == "txt"
