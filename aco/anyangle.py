@@ -182,9 +182,9 @@ def _lazy_theta(pts: NDArray[np.float64], nbr: NDArray[np.int32], step: NDArray[
     ht = np.empty(n)
     pos = np.full(n, -1, np.int32)
     g[s], parent[s] = 0.0, s
-    size = heap_push(heap, hk, ht, pos, 0, s, h[s], float(s))
+    size = heap_push(heap, hk, ht, pos, 0, s, h[s], float(s), True)
     while size > 0:
-        v = heap_pop(heap, hk, ht, pos, size)
+        v = heap_pop(heap, hk, ht, pos, size, True)
         size -= 1
         p = parent[v]
         # Lazy Theta*: prove (on the grid) the parent given on trust, else the best
@@ -215,9 +215,10 @@ def _lazy_theta(pts: NDArray[np.float64], nbr: NDArray[np.int32], step: NDArray[
             if c < g[u]:
                 g[u], parent[u] = c, p
                 if pos[u] >= 0:
-                    heap_decrease(heap, hk, ht, pos, u, c + h[u], float(u))
+                    heap_decrease(heap, hk, ht, pos, u, c + h[u], float(u), True)
                 else:
-                    size = heap_push(heap, hk, ht, pos, size, u, c + h[u], float(u))
+                    size = heap_push(heap, hk, ht, pos, size, u, c + h[u], float(u),
+                                     True)
     if not closed[t]:
         return np.zeros(0, np.int64)
     count = 1

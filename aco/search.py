@@ -50,76 +50,94 @@ NO_PRED = -9999  # scipy's "no predecessor"
 
 
 @numba.njit(cache=True, inline="always")
-def _less(hk: NDArray[np.float64], ht: NDArray[np.float64], a: int,
-          b: int) -> bool:  # pragma: no cover
-    """Heap order: smaller key, then smaller tie."""
-    return hk[a] < hk[b] or (hk[a] == hk[b] and ht[a] < ht[b])
+def _less(hk: NDArray[np.float64], ht: NDArray[np.float64], a: int, b: int,
+          tied: bool) -> bool:  # pragma: no cover
+    """Heap order: smaller key, then (``tied``) smaller tie."""
+    return hk[a] < hk[b] or (tied and hk[a] == hk[b] and ht[a] < ht[b])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _sift_up(heap: NDArray[np.int32], hk: NDArray[np.float64], ht: NDArray[np.float64],
-             pos: NDArray[np.int32], q: int) -> None:  # pragma: no cover
+             pos: NDArray[np.int32], q: int, tied: bool) -> None:  # pragma: no cover
+    """Move the entry at ``q`` up to its place (a hole moves up, parents move down)."""
+    v, key = heap[q], hk[q]
+    tie = ht[q] if tied else 0.0
     while q > 0:
         parent = (q - 1) >> 1
-        if not _less(hk, ht, q, parent):
+        if not (key < hk[parent] or (tied and key == hk[parent] and tie < ht[parent])):
             break
-        hk[q], hk[parent] = hk[parent], hk[q]
-        ht[q], ht[parent] = ht[parent], ht[q]
-        heap[q], heap[parent] = heap[parent], heap[q]
+        heap[q], hk[q] = heap[parent], hk[parent]
+        if tied:
+            ht[q] = ht[parent]
         pos[heap[q]] = q
-        pos[heap[parent]] = parent
         q = parent
+    heap[q], hk[q] = v, key
+    if tied:
+        ht[q] = tie
+    pos[v] = q
 
 
 @numba.njit(cache=True, inline="always")
 def heap_push(heap: NDArray[np.int32], hk: NDArray[np.float64], ht: NDArray[np.float64],
-              pos: NDArray[np.int32], size: int, v: int, key: float,
-              tie: float) -> int:  # pragma: no cover
-    """Insert ``v`` (not in the heap) with ``(key, tie)``; return the new size."""
+              pos: NDArray[np.int32], size: int, v: int, key: float, tie: float,
+              tied: bool) -> int:  # pragma: no cover
+    """Insert ``v`` (not in the heap) with ``(key, tie)``; return the new size.
+
+    ``tied`` False: the order is by key alone (``ht`` is neither read nor written), as for
+    Dijkstra, whose equal keys never need a tie.
+    """
     heap[size] = v
     pos[v] = size
     hk[size] = key
-    ht[size] = tie
-    _sift_up(heap, hk, ht, pos, size)
+    if tied:
+        ht[size] = tie
+    _sift_up(heap, hk, ht, pos, size, tied)
     return size + 1
 
 
 @numba.njit(cache=True, inline="always")
 def heap_decrease(heap: NDArray[np.int32], hk: NDArray[np.float64], ht: NDArray[np.float64],
-                  pos: NDArray[np.int32], v: int, key: float,
-                  tie: float) -> None:  # pragma: no cover
+                  pos: NDArray[np.int32], v: int, key: float, tie: float,
+                  tied: bool) -> None:  # pragma: no cover
     """Lower the ``(key, tie)`` of ``v`` (in the heap at ``pos[v]``)."""
     q = pos[v]
     hk[q] = key
-    ht[q] = tie
-    _sift_up(heap, hk, ht, pos, q)
+    if tied:
+        ht[q] = tie
+    _sift_up(heap, hk, ht, pos, q, tied)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def heap_pop(heap: NDArray[np.int32], hk: NDArray[np.float64], ht: NDArray[np.float64],
-             pos: NDArray[np.int32], size: int) -> int:  # pragma: no cover
-    """Remove the top of a heap of ``size``; return it (``pos`` of it becomes -1)."""
+             pos: NDArray[np.int32], size: int, tied: bool) -> int:  # pragma: no cover
+    """Remove the top of a heap of ``size``; return it (``pos`` of it becomes -1).
+
+    The last entry fills the hole at the root and sinks (smaller children move up): the
+    same arrangement as swapping it down.
+    """
     top = heap[0]
     last = size - 1
-    heap[0] = heap[last]
-    hk[0] = hk[last]
-    ht[0] = ht[last]
-    pos[heap[0]] = 0
+    v, key = heap[last], hk[last]
+    tie = ht[last] if tied else 0.0
     q = 0
     while True:
         a = 2 * q + 1
         if a >= last:
             break
         b = a + 1
-        c = b if b < last and _less(hk, ht, b, a) else a
-        if not _less(hk, ht, c, q):
+        c = b if b < last and _less(hk, ht, b, a, tied) else a
+        if not (hk[c] < key or (tied and hk[c] == key and ht[c] < tie)):
             break
-        hk[q], hk[c] = hk[c], hk[q]
-        ht[q], ht[c] = ht[c], ht[q]
-        heap[q], heap[c] = heap[c], heap[q]
+        heap[q], hk[q] = heap[c], hk[c]
+        if tied:
+            ht[q] = ht[c]
         pos[heap[q]] = q
-        pos[heap[c]] = c
         q = c
+    if last > 0:
+        heap[q], hk[q] = v, key
+        if tied:
+            ht[q] = tie
+        pos[v] = q
     pos[top] = -1
     return top
 
@@ -152,17 +170,17 @@ def _h(kind: int, cx: int, cy: int, cz: int, gx: int, gy: int, gz: int,
     return (abs(dx) + abs(dy) + abs(dz)) * shrink
 
 
-@numba.njit(cache=True)
-def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+@numba.njit(cache=True, inline="always")
+def _engine(csr: bool, tied: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
             data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
             opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
             xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
             src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
-            p: float, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
             pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
             hk: NDArray[np.float64], ht: NDArray[np.float64],
             touched: NDArray[np.int64]) -> int:  # pragma: no cover
-    """Dijkstra / A* from ``src``; returns the number of touched points.
+    """Dijkstra / A* from ``src``; returns the number of touched points (the one engine).
 
     ``csr``: the moves are the rows of ``(indptr, indices, data)`` (the lattice arrays are
     read only by a heuristic). Else the implicit lattice of ``(nx, ny, nz)`` cells: the move
@@ -173,7 +191,11 @@ def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
     ``goal < 0`` settle everything. ``state`` (0 unseen, 1 open, 2 settled, +4 a target)
     comes in zeroed; ``dist``, ``pred`` and ``pos`` are valid where ``state & 3 > 0`` only
     (so they may be uninitialised memory: pages are touched only where the search goes).
-    ``touched[:count]`` lists what the caller must zero again.
+    ``touched[:count]`` lists what the caller must zero again. ``pred`` is written only when
+    ``want_pred``; the heap orders by ``(key, -g)`` when ``tied`` (A*: deeper first among
+    equal keys), by key alone otherwise (Dijkstra: equal keys are equal ``g``). ``csr`` and
+    ``tied`` are constants of each compiled entry point (:func:`_search` picks one), so the
+    branches on them fold away.
     """
     nd = offs.shape[0]
     loff = np.empty(nd, np.int64)
@@ -201,9 +223,9 @@ def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
         gx, gy, gz = cell_of(goal, nx, nz)
     sx, sy, sz = cell_of(src, nx, nz)
     size = heap_push(heap, hk, ht, pos, 0, src,
-                     _h(kind, sx, sy, sz, gx, gy, gz, xs, ys, zs, p), -0.0)
+                     _h(kind, sx, sy, sz, gx, gy, gz, xs, ys, zs, p), -0.0, tied)
     while size > 0:
-        u = heap_pop(heap, hk, ht, pos, size)
+        u = heap_pop(heap, hk, ht, pos, size, tied)
         size -= 1
         state[u] = (state[u] & 4) | 2
         if u == goal:
@@ -225,16 +247,17 @@ def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
                         touched[ntouch] = v
                         ntouch += 1
                     dist[v] = nd_
-                    pred[v] = u
+                    if want_pred:
+                        pred[v] = u
                     key = nd_
                     if kind != 0:
                         tx, ty, tz = cell_of(v, nx, nz)
                         key += _h(kind, tx, ty, tz, gx, gy, gz, xs, ys, zs, p)
                     if sv == 0:
-                        size = heap_push(heap, hk, ht, pos, size, v, key, -nd_)
+                        size = heap_push(heap, hk, ht, pos, size, v, key, -nd_, tied)
                         state[v] = (state[v] & 4) | 1
                     else:
-                        heap_decrease(heap, hk, ht, pos, v, key, -nd_)
+                        heap_decrease(heap, hk, ht, pos, v, key, -nd_, tied)
             continue
         if obs[u] != 1:
             continue
@@ -258,14 +281,107 @@ def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
                     touched[ntouch] = v
                     ntouch += 1
                 dist[v] = nd_
-                pred[v] = u
+                if want_pred:
+                    pred[v] = u
                 key = nd_ + _h(kind, tx, ty, tz, gx, gy, gz, xs, ys, zs, p)
                 if sv == 0:
-                    size = heap_push(heap, hk, ht, pos, size, v, key, -nd_)
+                    size = heap_push(heap, hk, ht, pos, size, v, key, -nd_, tied)
                     state[v] = (state[v] & 4) | 1
                 else:
-                    heap_decrease(heap, hk, ht, pos, v, key, -nd_)
+                    heap_decrease(heap, hk, ht, pos, v, key, -nd_, tied)
     return ntouch
+
+
+@numba.njit(cache=True)
+def _csr_dijkstra(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+            hk: NDArray[np.float64], ht: NDArray[np.float64],
+            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+    """:func:`_engine`: Dijkstra on a CSR graph."""
+    return _engine(True, False, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
+                   zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                   heap, hk, ht, touched)
+
+
+@numba.njit(cache=True)
+def _csr_astar(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+            hk: NDArray[np.float64], ht: NDArray[np.float64],
+            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+    """:func:`_engine`: A* on a CSR graph."""
+    return _engine(True, True, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys, zs,
+                   src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos, heap,
+                   hk, ht, touched)
+
+
+@numba.njit(cache=True)
+def _lattice_dijkstra(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+            hk: NDArray[np.float64], ht: NDArray[np.float64],
+            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+    """:func:`_engine`: Dijkstra on the implicit lattice."""
+    return _engine(False, False, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
+                   zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                   heap, hk, ht, touched)
+
+
+@numba.njit(cache=True)
+def _lattice_astar(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+            hk: NDArray[np.float64], ht: NDArray[np.float64],
+            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+    """:func:`_engine`: A* on the implicit lattice."""
+    return _engine(False, True, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
+                   zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                   heap, hk, ht, touched)
+
+
+@numba.njit(cache=True)
+def _search(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
+            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+            hk: NDArray[np.float64], ht: NDArray[np.float64],
+            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+    """:func:`_engine` through the entry point compiled for ``csr`` and ``kind > 0``."""
+    if csr:
+        if kind == 0:
+            return _csr_dijkstra(csr, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs,
+                                 ys, zs, src, reverse, targets, goal, kind, p, want_pred, state,
+                                 dist, pred, pos, heap, hk, ht, touched)
+        return _csr_astar(csr, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys, zs,
+                          src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                          heap, hk, ht, touched)
+    if kind == 0:
+        return _lattice_dijkstra(csr, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs,
+                                 ys, zs, src, reverse, targets, goal, kind, p, want_pred, state,
+                                 dist, pred, pos, heap, hk, ht, touched)
+    return _lattice_astar(csr, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys, zs,
+                          src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                          heap, hk, ht, touched)
 
 
 @numba.njit(cache=True)
@@ -289,8 +405,8 @@ def _rows(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
         if lo >= k:
             continue
         count = _search(csr, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs,
-                        ys, zs, sources[a], False, targets[lo:], -1, 0, 1.0, state, dist,
-                        pred, pos, heap, hk, ht, touched)
+                        ys, zs, sources[a], False, targets[lo:], -1, 0, 1.0, False, state,
+                        dist, pred, pos, heap, hk, ht, touched)
         for b in range(lo, k):
             t = targets[b]
             v = dist[t] if state[t] & 3 else np.inf
@@ -396,7 +512,7 @@ class SearchBackend:
         t = np.zeros(0, np.int64) if targets is None else np.ascontiguousarray(targets,
                                                                                np.int64)
         return int(_search(*self._args(), int(src), bool(reverse), t, int(goal), int(kind),
-                           float(pitch), *self.work.arrays()))
+                           float(pitch), True, *self.work.arrays()))
 
     def rows(self, sources: NDArray[np.integer], targets: NDArray[np.integer], *,
              mirror: bool = False, out: NDArray[np.float64] | None = None,
@@ -557,7 +673,7 @@ class LatticeSearch(SearchBackend):
     def field(self, target: int) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
         """See :meth:`SearchBackend.field` (one reverse search that settles everything)."""
         work = _Work(self.n_points)  # every point is touched: no reuse worth keeping
-        _search(*self._args(), int(target), True, np.zeros(0, np.int64), -1, 0, 1.0,
+        _search(*self._args(), int(target), True, np.zeros(0, np.int64), -1, 0, 1.0, True,
                 *work.arrays())
         seen = (work.state & 3) > 0
         h = np.where(seen, work.dist, np.inf)
