@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.antpath-installed
 
-.PHONY: demo test lint bench lock openapi clean web-vendor
+.PHONY: demo test check lint bench lock openapi docs clean web-vendor system-deps
 
 JS := bench/js
 JS_STAMP := $(JS)/node_modules/.package-lock.json
@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml constraints.txt
 	@echo "antpath: [2/3] installing antpath and its locked dependencies (about a minute on a fresh machine)"
 	$(BIN)/python -m pip install --progress-bar on -c constraints.txt -e '.[dev]'
 	@echo "antpath: [3/3] compiling the numba kernels once (about 30 s; cached afterwards)"
-	$(BIN)/python -m antpath.service.warmup
+	$(BIN)/python -m antpath.service.execution.warmup
 	touch $(STAMP)
 
 # Foxglove's TypeScript MCAP reader and schemas (bench/mcap_js_check.py, pinned by the lock).
@@ -30,19 +30,50 @@ $(JS_STAMP): $(JS)/package.json $(JS)/package-lock.json
 demo: $(STAMP)
 	$(BIN)/antpath demo
 
-test: $(STAMP) $(JS_STAMP) lint
+# What the tests need beyond Python: Debian's Chromium (the workbench tests drive it; never a
+# browser download) and Node.js with npm (the TypeScript recording check). Installed with
+# apt-get when this user may (root, or sudo without a password); otherwise one line says
+# exactly what to install, and the tests do not start.
+SYSTEM_PKGS = $(if $(wildcard /usr/bin/chromium),,chromium) $(if $(shell command -v npm),,nodejs npm)
+system-deps:
+	@if [ -n "$(strip $(SYSTEM_PKGS))" ]; then \
+	  if [ "$$(id -u)" -eq 0 ]; then SUDO=""; \
+	  elif sudo -n true 2>/dev/null; then SUDO="sudo"; \
+	  else echo "antpath: make test needs Debian packages: sudo apt-get install $(strip $(SYSTEM_PKGS))" >&2; exit 2; fi; \
+	  echo "antpath: installing $(strip $(SYSTEM_PKGS)) (Debian packages, once)"; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $(SYSTEM_PKGS) >/dev/null; \
+	fi
+
+# Everything: lint, types and every test (browser, cluster, packaging and slow ones included).
+test: system-deps $(STAMP) $(JS_STAMP) lint
 	$(BIN)/python -m pytest -q
 
+# The quick signal (a few minutes): lint, types and the tests not marked slow, browser,
+# cluster or packaging (tests/conftest.py says which files carry which mark).
+check: $(STAMP) lint
+	$(BIN)/python -m pytest -q -m "not slow and not browser and not cluster and not packaging"
+
+# mypy cannot follow a package-dir mapping, so it checks a tree of links built here (under
+# .venv, never tracked) that has the installed layout: antpath/{geometry,aco,service}.
+TYPECHECK := $(VENV)/typecheck
 lint: $(STAMP)
-	$(BIN)/ruff check geometry aco service tests bench antpath
-	$(BIN)/mypy
+	$(BIN)/ruff check geometry aco service tests bench antpath setup.py
+	rm -rf $(TYPECHECK) && mkdir -p $(TYPECHECK)/antpath
+	for f in antpath/*.py; do ln -s $(CURDIR)/$$f $(TYPECHECK)/$$f; done
+	for d in geometry aco service; do ln -s $(CURDIR)/$$d $(TYPECHECK)/antpath/$$d; done
+	cd $(TYPECHECK) && $(CURDIR)/$(BIN)/mypy --config-file $(CURDIR)/pyproject.toml
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install -q -c constraints.txt 'ompl==2.0.1'
 	$(BIN)/python -m bench
 
+# The robot program goldens (tests/data/programs/) and docs/programs.md's samples, from the
+# demo's RS010N plan as the code plans it today (tests/service/test_programs_docs.py checks).
+docs: $(STAMP)
+	$(BIN)/python -m antpath.service.artifacts.docs_gen
+
 openapi: $(STAMP)
-	$(BIN)/python -m antpath.service.openapi_dump > openapi/openapi.json
+	$(BIN)/python -m antpath.service.server.openapi_dump > openapi/openapi.json
 
 # Refresh the vendored three.js (service/web/vendor/three) from the pinned npm package
 # (service/web/package.json + package-lock.json); needs npm and the npm registry, nothing else.

@@ -33,14 +33,14 @@ EXAMPLES = ROOT / "service" / "examples"
 
 
 def _warm(ex: Any) -> None:
-    from antpath.service.executor import LocalExecutor
-    from antpath.service.worker import warm_up
+    from antpath.service.execution.executor import LocalExecutor
+    from antpath.service.execution.worker import warm_up
 
     ex.run_on_workers(warm_up, None, 0.3 if isinstance(ex, LocalExecutor) else 0.0)
 
 
 def _dask(n: int) -> tuple[Any, float]:
-    from antpath.service.executor import DaskExecutor
+    from antpath.service.execution.executor import DaskExecutor
 
     t = time.perf_counter()
     ex = DaskExecutor(f"local:{n}")
@@ -50,8 +50,8 @@ def _dask(n: int) -> tuple[Any, float]:
 
 def sweep_times(seeds: int) -> dict[str, Any]:
     from antpath.geometry.grid import build_grid
-    from antpath.service.scenefile import load_scene_file
-    from antpath.service.sweep import paper_spec, run_sweep
+    from antpath.service.execution.sweep import paper_spec, run_sweep
+    from antpath.service.storage.scenefile import load_scene_file
 
     scene = load_scene_file(EXAMPLES / "paper75.json")
     grid = build_grid(scene)
@@ -76,7 +76,7 @@ def _jobs_file(d: Path, n: int) -> Path:
     import numpy as np
 
     from antpath.geometry.grid import build_grid
-    from antpath.service.scenefile import load_scene_file
+    from antpath.service.storage.scenefile import load_scene_file
 
     (d / "paper75.json").write_text((EXAMPLES / "paper75.json").read_text())
     free = [int(p) + 1 for p in np.flatnonzero(build_grid(
@@ -91,8 +91,8 @@ def _jobs_file(d: Path, n: int) -> Path:
 
 
 def batch_times(n_jobs: int) -> dict[str, Any]:
-    from antpath.service.batch import run_batch
-    from antpath.service.executor import LocalExecutor
+    from antpath.service.execution.batch import run_batch
+    from antpath.service.execution.executor import LocalExecutor
 
     out: dict[str, Any] = {"jobs": n_jobs}
     with tempfile.TemporaryDirectory(prefix="antpath-bench-scale-") as tmp:
@@ -118,7 +118,7 @@ def batch_times(n_jobs: int) -> dict[str, Any]:
             busy = sum(r["result"]["seconds"] for r in rows)
             workers = 1 if name == "dask1" else 2
             out[f"busy_{name}"] = busy
-            # what the executor adds per job: worker time not spent in run_plan
+            # what the executor adds per job: worker time not spent in plan_report
             out[f"over_{name}"] = (out[name] * workers - busy) / n_jobs
         out["same"] = results["dask1"] == results["dask2"] == results["local2"]
     return out
@@ -168,7 +168,7 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
             f"batch, wall time): **{per_job:+.1f} ms** per job "
             f"({bt['dask2']:.2f} s vs {bt['local2']:.2f} s for {n_jobs} jobs). What each "
             f"executor adds per job beyond the plan itself, (wall x workers - sum of the "
-            f"jobs' in-worker `run_plan` seconds) / jobs: Dask 1 worker "
+            f"jobs' in-worker `plan_report` seconds) / jobs: Dask 1 worker "
             f"{bt['over_dask1'] * 1000:.1f} ms, Dask 2 workers {bt['over_dask2'] * 1000:.1f} "
             f"ms, local pool of 2 {bt['over_local2'] * 1000:.1f} ms. Sum of the jobs' "
             f"in-worker seconds: Dask 1 worker {bt['busy_dask1']:.2f} s, 2 workers "
@@ -177,7 +177,7 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
             f"not free (other work on the machine), not the executor's doing.")
     diff = (lat["api"] - lat["recorded"]) * 1000
     sec.add(f"`POST /plans?wait` on `antpath serve` (local pool of 2) against the same plan "
-            f"in process (`execute_plan` with an in-memory recording), interleaved, "
+            f"in process (`plan_report(record=)` with an in-memory recording), interleaved, "
             f"{25 if not quick else max(runs, 5)} runs: API median {lat['api'] * 1000:.1f} ms, "
             f"in-process {lat['recorded'] * 1000:.1f} ms, difference **{diff:.1f} ms** "
             f"(ratio {lat['api'] / lat['recorded']:.3f}).")
@@ -192,7 +192,7 @@ def run(*, quick: bool = False, runs: int = 5) -> Section:
                f"{diff:.1f} ms")
     sec.target("per-job overhead of Dask vs the local pool, wall (record)", True,
                f"{per_job:+.1f} ms")
-    sec.target("executor time per job beyond run_plan, Dask 2 workers / local pool (record)",
+    sec.target("executor time per job beyond plan_report, Dask 2 workers / local pool (record)",
                True, f"{bt['over_dask2'] * 1000:.1f} / {bt['over_local2'] * 1000:.1f} ms")
     return sec
 

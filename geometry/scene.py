@@ -20,11 +20,13 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeAlias
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # trimesh is imported when a mesh is read (a scene of shapes needs none)
+    import trimesh
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY, check_budget
 from antpath.geometry.errors import GridLimitError, MeshError, SceneError
@@ -216,6 +218,21 @@ class Scene:
         """Number of movement points ``nx*ny*nz``."""
         return int(np.prod(self.cells))
 
+    def __repr__(self) -> str:
+        """One line: cells, pitch, tool, connectivity, obstacles by kind (no arrays)."""
+        nx, ny, nz = self.cells
+        kinds: dict[str, int] = {}
+        for ob in self.obstacles:
+            kind = type(ob).__name__.removesuffix("Obstacle").lower()
+            kinds[kind] = kinds.get(kind, 0) + 1
+        obstacles = ", ".join(f"{n} {k}" for k, n in kinds.items()) or "none"
+        tool = " x ".join(f"{float(s):.6g}" for s in np.atleast_1d(self.tool.size))
+        margin = f", safety margin {self.safety_margin:g}" if self.safety_margin else ""
+        return (f"Scene({nx} x {ny} x {nz} = {self.n_points:,} cells, pitch "
+                f"{' x '.join(f'{float(p):.6g}' for p in self.pitch)}, tool "
+                f"{self.tool.kind} {tool}, connectivity {self.connectivity}, obstacles: "
+                f"{obstacles}{margin}, hash {self.content_hash[:12]})")
+
 
 # ----------------------------------------------------------------------------- helpers
 
@@ -326,6 +343,8 @@ def load_mesh_bytes(data: bytes, file_type: str, *, name: str,
         holds; bytes that are no STL say so), no faces, non-finite vertices or only
         degenerate faces.
     """
+    import trimesh
+
     where = field or name
     ftype = str(file_type).lower().lstrip(".")
     if ftype not in MESH_TYPES:

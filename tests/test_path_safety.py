@@ -41,8 +41,9 @@ from antpath.aco.errors import AntsFailedError, NoPathError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
-from antpath.service.planning import PlanRequest, UnsafePathError, execute_plan, run_plan
-from tests.conftest import KHI
+from antpath.request import PlanRequest
+from antpath.service.execution.planning import UnsafePathError, plan_report
+from tests.helpers import KHI, plan_doc
 
 N_SCENES = int(os.environ.get("ANTPATH_SAFETY_SCENES", "200"))
 CHUNK = 20
@@ -432,7 +433,7 @@ def _one_scene(seed: int) -> dict[str, Any]:
         return {"outcome": "no free pair"}
     request = random_request(rng, grid, comp)
     try:
-        result = run_plan(scene, grid, request)
+        result = plan_doc(scene, grid, request)
     except (AntsFailedError, NoPathError) as exc:
         # AntsFailedError: few ants found no path (paper preset); NoPathError only when an
         # auto-mode order needs a leg the component does not have -- neither returns a path
@@ -514,7 +515,7 @@ def _wall_request(seed: int = 3) -> PlanRequest:
 
 def test_honest_smoother_gives_a_certified_path() -> None:
     scene = parse_scene(WALL)
-    result = run_plan(scene, build_grid(scene), _wall_request())
+    result = plan_doc(scene, build_grid(scene), _wall_request())
     assert result["min_clearance"] > 0
     assert all(c > 0 for c in result["waypoint_clearance"])
     bad, _ = Oracle(WALL, {}).check(np.asarray(result["waypoints"]))
@@ -524,12 +525,12 @@ def test_honest_smoother_gives_a_certified_path() -> None:
 def test_run_plan_fails_loudly_when_the_smoother_lies(lying_smoother: None) -> None:
     scene = parse_scene(WALL)
     with pytest.raises(UnsafePathError, match=r"segment \d+ from \[.*\] to \[.*\] touches"):
-        run_plan(scene, build_grid(scene), _wall_request())
+        plan_doc(scene, build_grid(scene), _wall_request())
 
 
 def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
-    from antpath.service.cli import main
+    from antpath.service.cli.main import main
 
     scene_file = tmp_path / "wall.json"
     scene_file.write_text(json.dumps(WALL))
@@ -545,7 +546,7 @@ def test_cli_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
     assert not (out / "waypoints.txt").exists()        # no path written
     failed = list(out.glob("*.failed.mcap"))
     assert len(failed) == 1 and not list(out.glob("*[0-9].mcap"))
-    from antpath.service.replay import read_run
+    from antpath.service.artifacts.replay import read_run
 
     run = read_run(failed[0])
     assert run.result is None and run.status == "error"
@@ -556,8 +557,8 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     from fastapi.testclient import TestClient
 
-    from antpath.service.app import create_app
-    from antpath.service.executor import LocalExecutor
+    from antpath.service.execution.executor import LocalExecutor
+    from antpath.service.server.app import create_app
 
     # run the pool's jobs in this process, so the monkeypatched World is the one they use
     monkeypatch.setattr(LocalExecutor, "submit", lambda self, fn, *a: _THREADS.submit(fn, *a))
@@ -573,7 +574,7 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
         assert "segment" in err["detail"] and "touches an obstacle" in err["detail"]
         assert c.get(f"/plans/{plan['id']}/waypoints.txt").status_code == 409
         # the recording exists and says why, with no result in it
-        from antpath.service.replay import read_run
+        from antpath.service.artifacts.replay import read_run
 
         run = read_run(c.get(f"/runs/{plan['id']}.mcap").content)
         assert run.result is None and "segment" in run.status_message
@@ -589,14 +590,14 @@ _THREADS = cf.ThreadPoolExecutor(2)
 
 def test_replay_verify_fails_loudly_when_the_smoother_lies(tmp_path: Path,
                                                            monkeypatch: pytest.MonkeyPatch) -> None:
-    from antpath.service.cli import main
-    from antpath.service.replay import read_run, verify_run
+    from antpath.service.artifacts.replay import read_run, verify_run
+    from antpath.service.cli.main import main
 
     scene = parse_scene(WALL)
     grid = build_grid(scene)
     mcap = tmp_path / "run.mcap"
     with open(mcap, "wb") as f:
-        recorded = execute_plan(scene, grid, _wall_request(), mcap=f)
+        recorded = plan_report(scene, grid, _wall_request(), record=f).to_doc()
     assert read_run(mcap).result["waypoints"] == recorded["waypoints"]
     assert verify_run(mcap).identical
     monkeypatch.setattr(World, "segments_free",
@@ -650,13 +651,13 @@ def test_oracle_flags_something() -> None:
 def test_replay_verify_catches_a_tampered_recorded_path() -> None:
     """A recording whose result was edited to cross the wall: ``verify_run`` re-plans from
     the file and reports the difference (plain ``read_run`` shows what was recorded)."""
-    from antpath.service.recording import mcap_bytes
-    from antpath.service.replay import read_run, verify_run
+    from antpath.service.artifacts.recording import mcap_bytes
+    from antpath.service.artifacts.replay import read_run, verify_run
 
     scene = parse_scene(WALL)
     grid = build_grid(scene)
     request = _wall_request()
-    honest = run_plan(scene, grid, request)
+    honest = plan_doc(scene, grid, request)
     tampered = dict(honest, waypoints=[list(ENDS[0]), list(ENDS[1])])
     assert not World(scene).certify(np.asarray(tampered["waypoints"])).safe
     data = mcap_bytes(scene, grid, request, tampered)

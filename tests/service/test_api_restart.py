@@ -11,9 +11,9 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from antpath.service.app import create_app
-from antpath.service.store import TMP_PREFIX
-from tests.conftest import KHI
+from antpath.service.server.app import create_app
+from antpath.service.storage.store import TMP_PREFIX
+from tests.helpers import KHI
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 

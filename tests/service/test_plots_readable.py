@@ -12,12 +12,13 @@ import pytest
 from matplotlib.collections import PathCollection
 from matplotlib.text import Text
 
+from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
-from antpath.geometry.world import World
-from antpath.service import plots
-from antpath.service.planning import PlanRequest, run_plan
-from antpath.service.scenefile import load_scene_file
+from antpath.request import PlanRequest
+from antpath.service.artifacts import plots
+from antpath.service.storage.scenefile import load_scene_file
+from tests.helpers import plan_doc
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "service" / "examples"
 
@@ -54,7 +55,7 @@ def rs010n():
     req = PlanRequest(waypoints=((0.425, -0.325, 0.325), (0.925, -0.325, 0.275),
                                  (0.875, 0.475, 0.375)), mode="auto", seed=11,
                       params={"colonies": 6, "ants": 8})
-    return scene, grid, run_plan(scene, grid, req)
+    return scene, grid, plan_doc(scene, grid, req)
 
 
 def test_space_has_top_and_side_views_and_the_tightest_point(tmp_path, rs010n, figures):
@@ -66,11 +67,12 @@ def test_space_has_top_and_side_views_and_the_tightest_point(tmp_path, rs010n, f
     titles = [ax.get_title() for ax in fig.axes[1:]]
     assert titles[0].startswith("top view") and titles[1].startswith("side view")
     suptitle = fig._suptitle.get_text()
-    clearance = f"{result['min_clearance']:.4g}"
-    assert f"min clearance {clearance}" in suptitle
+    clearance = plots.clearance_text(result["min_clearance"])
+    assert f"min clearance: {clearance}" in suptitle
     # the star, in each view, and named in the 3D legend with the certified clearance
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    assert f"tightest point (clearance {clearance})" in legend
+    assert f"tightest point: {clearance}" in legend or \
+        f"tightest point: clearance {clearance}" in legend
     assert "path hidden behind an obstacle (side views)" in legend
     for ax in fig.axes[1:]:
         stars = [c for c in ax.collections if isinstance(c, PathCollection) and
@@ -118,7 +120,7 @@ def test_labels_of_close_targets_do_not_overlap(tmp_path, rs010n, figures):
     scene, grid, _ = rs010n
     close = ((0.425, -0.325, 0.325), (0.475, -0.325, 0.325), (0.425, -0.275, 0.325),
              (0.475, -0.275, 0.375))
-    result = run_plan(scene, grid, PlanRequest(waypoints=close, seed=2,
+    result = plan_doc(scene, grid, PlanRequest(waypoints=close, seed=2,
                                                params={"colonies": 3, "ants": 5}))
     plots.plot_space(scene, grid, result, tmp_path / "c.png")
     [fig] = figures
@@ -136,7 +138,7 @@ def test_labels_of_close_targets_do_not_overlap(tmp_path, rs010n, figures):
 def test_75_point_picture_names_every_marker(tmp_path, figures):
     scene = load_scene_file(EXAMPLES / "paper75.json")
     grid = build_grid(scene)
-    result = run_plan(scene, grid, PlanRequest(points=(1, 50, 5, 25), preset="paper",
+    result = plan_doc(scene, grid, PlanRequest(points=(1, 50, 5, 25), preset="paper",
                                                seed=3, params={"colonies": 4, "ants": 5}))
     plots.plot_space(scene, grid, result, tmp_path / "p.png")
     legend = [t.get_text() for t in figures[0].axes[0].get_legend().get_texts()]
@@ -174,7 +176,7 @@ def test_ddiag_ticks_best_so_far_titles_and_flat_legs(tmp_path, figures):
     assert "2.31" not in ax_moving.get_title()
     # a flat leg is said, not drawn
     assert not ax_flat.get_lines()
-    assert any("first colony already found the grid optimum" in t for t in _texts(fig))
+    assert any("grid optimum 2.0000, found by every colony (7)" in t for t in _texts(fig))
     assert "smoothed, is 4.2100" in fig._suptitle.get_text()
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import warnings
 from pathlib import Path
@@ -15,15 +14,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from antpath.service.errors import UserError
-from antpath.service.programs import FORMATS, ProgramOptions, dialect, render
-from antpath.service.programs.common import (
+from antpath.service.artifacts.programs import FORMATS, ProgramOptions, dialect, render
+from antpath.service.artifacts.programs.common import (
     CLEARANCE_MARGIN_MM,
     prepare,
     safe_blends,
     target_mask,
 )
-from tests.conftest import DATA
+from antpath.service.errors import UserError
+from tests.helpers import DATA
 from tests.service.program_readers import read
 
 GOLDEN = DATA / "programs"
@@ -121,7 +120,8 @@ def test_written_blends_never_exceed_the_clearance(fmt: str, blend: float) -> No
     seg = np.linalg.norm(np.diff(wp, axis=0), axis=1)
     for i, g in enumerate(got):
         assert 0.0 <= g.blend <= blend + 1e-9
-        assert g.blend <= clear[i] - CLEARANCE_MARGIN_MM + 1e-9
+        # (a vertex closer than the margin gets no blend at all: the taut path grazes)
+        assert g.blend <= max(clear[i] - CLEARANCE_MARGIN_MM, 0.0) + 1e-9
         if 0 < i < len(got) - 1:
             assert g.blend <= min(seg[i - 1], seg[i]) / 2 + 1e-9
     if blend >= 10.0 and fmt != "fanuc-tp":
@@ -131,16 +131,18 @@ def test_written_blends_never_exceed_the_clearance(fmt: str, blend: float) -> No
 def test_fanuc_blends_only_beyond_the_stopping_distance() -> None:
     fast = read("fanuc-tp", [f.text for f in render(PLAN, "fanuc-tp", ProgramOptions())])
     assert all(g.blend == 0.0 for g in fast)  # 250 mm/s: CNT100 would need 125 mm
+    # 2 mm/s: CNT100 needs 1 mm of safe blend (the taut plan grazes; its widest corner: 2.5 mm)
     slow = read("fanuc-tp", [f.text for f in render(PLAN, "fanuc-tp",
-                                                    ProgramOptions(speed=10.0, blend=20.0))])
+                                                    ProgramOptions(speed=2.0, blend=20.0))])
     clear = np.asarray(PLAN["waypoint_clearance"]) * 1000.0
     assert any(g.blend > 0 for g in slow)
-    assert all(g.blend <= clear[i] - CLEARANCE_MARGIN_MM for i, g in enumerate(slow))
+    assert all(g.blend <= max(clear[i] - CLEARANCE_MARGIN_MM, 0.0)
+               for i, g in enumerate(slow))
 
 
 def _scene_world() -> Any:
-    from antpath.geometry.world import World
-    from antpath.service.scenefile import load_scene_file
+    from antpath.geometry.collision import World
+    from antpath.service.storage.scenefile import load_scene_file
 
     scene = load_scene_file(Path(__file__).resolve().parents[2] / "service" / "examples"
                             / "rs010n.json")
@@ -219,10 +221,8 @@ def test_golden_programs(fmt: str) -> None:
                    source="rs010n-manual.json")
     assert len(files) == 1
     path = GOLDEN / f"rs010n-manual.{EXT[fmt]}"
-    if os.environ.get("ANTPATH_REGEN_GOLDEN"):
-        path.write_text(files[0].text, encoding="ascii", newline="\n")
     assert files[0].text == path.read_text(encoding="ascii"), (
-        f"{path.name} differs; if the change is deliberate regenerate it (see README.md)")
+        f"{path.name} differs; if the change is deliberate run `make docs` and read the diff")
     assert files[0].filename.endswith("." + EXT[fmt])
 
 
