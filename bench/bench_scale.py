@@ -33,10 +33,9 @@ EXAMPLES = ROOT / "service" / "examples"
 
 
 def _warm(ex: Any) -> None:
-    from antpath.service.execution.executor import LocalExecutor
-    from antpath.service.execution.worker import warm_up
+    from antpath.service.execution.worker import WarmUp
 
-    ex.run_on_workers(warm_up, None, 0.3 if isinstance(ex, LocalExecutor) else 0.0)
+    ex.run_on_workers(WarmUp())
 
 
 def _dask(n: int) -> tuple[Any, float]:

@@ -19,7 +19,6 @@ Two parts:
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import io
 import json
 import math
@@ -557,11 +556,15 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     from fastapi.testclient import TestClient
 
-    from antpath.service.execution.executor import LocalExecutor
+    from antpath.service.execution import jobs
+    from antpath.service.execution.executor import ThreadExecutor
     from antpath.service.server.app import create_app
 
     # run the pool's jobs in this process, so the monkeypatched World is the one they use
-    monkeypatch.setattr(LocalExecutor, "submit", lambda self, fn, *a: _THREADS.submit(fn, *a))
+    def in_process(scheduler: object, *, workers: int, data_dir: Path) -> ThreadExecutor:
+        return ThreadExecutor(2, data_dir=data_dir)
+
+    monkeypatch.setattr(jobs, "open_executor", in_process)
     with TestClient(create_app(tmp_path, workers=1), raise_server_exceptions=False) as c:
         sid = c.post("/scenes", json=WALL).json()["id"]
         body = {"scene_id": sid, "waypoints": [list(w) for w in ENDS], "smooth": True,
@@ -580,12 +583,9 @@ def test_api_fails_loudly_when_the_smoother_lies(lying_smoother: None, tmp_path:
         assert run.result is None and "segment" in run.status_message
         # and an honest plan on the same service still works
         monkeypatch.undo()
-        monkeypatch.setattr(LocalExecutor, "submit", lambda self, fn, *a: _THREADS.submit(fn, *a))
         ok = c.post("/plans?wait=60", json=body).json()
         assert ok["status"] == "done" and ok["result"]["min_clearance"] > 0
 
-
-_THREADS = cf.ThreadPoolExecutor(2)
 
 
 def test_replay_verify_fails_loudly_when_the_smoother_lies(tmp_path: Path,

@@ -32,7 +32,7 @@ from antpath.request import PlanRequest
 from antpath.service.errors import UserError
 from antpath.service.execution.executor import Executor, LocalExecutor, Lost, map_tasks
 from antpath.service.execution.planning import validate_request
-from antpath.service.execution.worker import plain_plan_job
+from antpath.service.execution.worker import BatchOutcome, BatchPlanJob
 from antpath.service.storage.scenefile import load_scene_file
 
 __all__ = ["Job", "RESULTS", "BatchReport", "read_jobs", "run_batch"]
@@ -157,13 +157,12 @@ class BatchReport:
     results: Path
 
 
-def _line(job: Job, out: dict[str, Any]) -> dict[str, Any]:
-    doc: dict[str, Any] = {"line": job.line, "id": job.label, "key": job.key,
-                           "ok": bool(out.get("ok"))}
-    if out.get("ok"):
-        doc["result"] = out["result"]
+def _line(job: Job, out: BatchOutcome) -> dict[str, Any]:
+    doc: dict[str, Any] = {"line": job.line, "id": job.label, "key": job.key, "ok": out.ok}
+    if out.ok:
+        doc["result"] = out.result
     else:
-        doc["problem"] = out["problem"]
+        doc["problem"] = out.problem
     return doc
 
 
@@ -198,18 +197,18 @@ def run_batch(jobs_file: Path, out_dir: Path, *, executor: Executor | None = Non
     try:
         shared = {path: ex.share(value[0].content_hash, value) for path, value in
                   scenes.items() if any(j.scene == path for j in todo)}
-        calls = [(shared[j.scene], (j.request.to_doc(),)) for j in todo]
+        calls = [(shared[j.scene], BatchPlanJob(j.request.to_doc())) for j in todo]
         ready: dict[int, dict[str, Any]] = {}
         nxt = 0
         with open(results, "a", encoding="utf-8") as f:
-            for i, out in map_tasks(ex, plain_plan_job, calls):
+            for i, out in map_tasks(ex, calls):
                 if isinstance(out, Lost):
-                    out = {"ok": False, "problem": {
+                    out = BatchOutcome(problem={
                         "type": "/problems/worker-died", "title": "Worker died", "status": 500,
                         "detail": f"the worker running the job died {out.attempts} times "
-                                  f"({out.detail}); not retried again"}}
+                                  f"({out.detail}); not retried again"})
                 ready[i] = _line(todo[i], out)
-                if out.get("ok"):
+                if out.ok:
                     report.done += 1
                 else:
                     report.failed += 1

@@ -1,4 +1,4 @@
-"""Where work runs: one seam, two executors.
+"""Where work runs: one seam, two executors. The only module that imports Dask.
 
 * :class:`LocalExecutor` (the default): a process pool on this machine (``spawn``), nothing to
   start and nothing to configure. Its workers share the machine's disk with the caller.
@@ -7,12 +7,21 @@
   ``LocalCluster`` of N worker processes on loopback. Its workers share nothing but what
   travels with the tasks.
 
-Both hand out :class:`concurrent.futures.Future` objects, so callers (the API's job manager,
-``sweep``, ``batch``) wait, chain and cancel in one way. A worker that dies under a task is
-reported as :class:`WorkerDied` (the caller decides about retries, bounded by
-:data:`RETRIES`). Large inputs shared by many tasks (a scene and its grid) are handed out
-once with :meth:`Executor.share` and travel once per worker, not once per task: the local
-pool's workers read them from a file, Dask's from their worker memory.
+The seam (:class:`Executor`): :meth:`~Executor.submit` a typed job (a :class:`Job`: a frozen
+dataclass with ``run(site, shared) -> outcome``, :mod:`.worker` holds one per kind) and get a
+:class:`concurrent.futures.Future` of its typed outcome. A job runs against the executor's
+:class:`Site`, what a worker offers the job: :meth:`Site.link` gives a plan its :class:`Link`
+to the caller (start, progress and cancel, the final outcome). Where the workers share the
+caller's disk (:class:`LocalSite`) a link writes the API's store itself; where they do not
+(:class:`DaskSite`) it sends Dask events, which the executor hands to the callback given to
+:meth:`~Executor.listen`, and the outcome travels back to be stored by the caller. The caller
+sees only futures, outcomes and that callback: it never asks which executor it has.
+
+A worker that dies under a task is reported as :class:`WorkerDied` (the caller decides about
+retries, bounded by :data:`RETRIES`). Large inputs shared by many tasks (a scene and its
+grid) are handed out once with :meth:`Executor.share` and travel once per worker, not once
+per task: the local pool's workers read them from a file, Dask's from their worker memory;
+either keeps them in the one worker-side cache (:class:`.cache.LRU`).
 """
 
 from __future__ import annotations
@@ -29,28 +38,51 @@ import tempfile
 import threading
 import time
 import uuid
-from collections import OrderedDict, deque
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 from antpath.service.errors import UserError
+from antpath.service.execution.cache import LRU
+
+if TYPE_CHECKING:
+    from antpath.service.execution.worker import PlanOutcome
 
 log = logging.getLogger("antpath.executor")
+
+__all__ = ["CONNECT_TIMEOUT", "RETRIES", "DaskExecutor", "DaskSite", "EventCallback",
+           "Executor", "Job", "Link", "LocalExecutor", "LocalSite", "Lost", "Shared", "Site",
+           "TaskCancelled", "ThreadExecutor", "WorkerDied", "local_workers", "map_tasks",
+           "open_executor", "start_local_cluster"]
 
 #: Retries of a task whose worker died under it (so at most ``RETRIES + 1`` attempts).
 RETRIES = 2
 #: Seconds to wait for a scheduler at start.
 CONNECT_TIMEOUT = 5.0
+#: Dask event topic of the plans' links: ``{"id", "event": "started"|"progress", ...}``.
+PLAN_TOPIC = "antpath-plan"
+
+OutT_co = TypeVar("OutT_co", covariant=True)
+OutT = TypeVar("OutT")
 
 
 class WorkerDied(RuntimeError):
-    """The worker running a task died (killed, out of memory, lost with its machine)."""
+    """The worker running a task died (killed, out of memory, lost with its machine).
+
+    ``started`` is True when the task is known to have been running on it (a Dask
+    ``KilledWorker``), None when only the caller's own records can tell (the local pool:
+    a task handed to a worker that died before the plan marked itself running).
+    """
+
+    def __init__(self, message: str, *, started: bool | None = None) -> None:
+        super().__init__(message)
+        self.started = started
 
 
 class TaskCancelled(RuntimeError):
-    """The task was cancelled before it ran."""
+    """The task was cancelled before it ran (or lost its input with a dead worker)."""
 
 
 @dataclass(frozen=True)
@@ -61,24 +93,50 @@ class Shared:
     ref: Any  # local: the pickle file's path; Dask: the scattered future
 
 
+# ----------------------------------------------------------------------------- the protocols
+
+
+class Link(Protocol):
+    """A plan's line to the caller, made on the worker by :meth:`Site.link`."""
+
+    def start(self) -> bool:
+        """Mark the plan running; False when it was cancelled before it started."""
+
+    def progress(self, doc: dict[str, Any]) -> bool:
+        """Report progress; True when the plan is to stop (cancelled)."""
+
+    def finish(self, outcome: PlanOutcome) -> PlanOutcome:
+        """The plan's outcome, stored here when the worker can (``stored`` True), else
+        returned whole for the caller to store."""
+
+
+class Site(Protocol):
+    """What a worker offers the jobs it runs (picklable: it travels with each task)."""
+
+    def link(self, plan_id: str) -> Link:
+        """The link of plan ``plan_id``."""
+
+
+class Job(Protocol[OutT_co]):
+    """A typed job: a frozen dataclass whose ``run`` gives one typed outcome.
+
+    A job with a ``cancel_key`` (a plan's id) can be stopped while it runs through its
+    link; :meth:`Executor.cancel` uses it.
+    """
+
+    def run(self, site: Site, shared: Any) -> OutT_co:
+        """Run on a worker; ``shared`` is the value behind the task's :class:`Shared`."""
+
+
+#: ``callback(plan_id, event, progress)`` of :meth:`Executor.listen`: ``event`` is
+#: ``"started"`` or ``"progress"`` (then ``progress`` is the progress document).
+EventCallback = Callable[[str, str, "dict[str, Any] | None"], None]
+
+
 # ----------------------------------------------------------------------------- worker side
 
-_CACHE: OrderedDict[str, Any] = OrderedDict()
-_CACHE_SIZE = 4
-_CACHE_LOCK = threading.Lock()
-
-
-def _cached(key: str, load: Callable[[], Any]) -> Any:
-    with _CACHE_LOCK:
-        if key in _CACHE:
-            _CACHE.move_to_end(key)
-            return _CACHE[key]
-    value = load()
-    with _CACHE_LOCK:
-        _CACHE[key] = value
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    return value
+#: The worker-side cache of shared values (by key), filled on first use.
+SHARED_VALUES: LRU[Any] = LRU(4)
 
 
 def _load_pickle(path: str) -> Any:
@@ -86,12 +144,15 @@ def _load_pickle(path: str) -> Any:
         return pickle.load(f)  # noqa: S301 - our own file, written by share()
 
 
-def _call_local(fn: Callable[..., Any], key: str, path: str, *args: Any) -> Any:
-    return fn(_cached(key, lambda: _load_pickle(path)), *args)
+def _run_local(site: Site, job: Job[Any], key: str | None, path: str | None) -> Any:
+    value = None if key is None else SHARED_VALUES.get_or_make(key,
+                                                               lambda: _load_pickle(path or ""))
+    return job.run(site, value)
 
 
-def _call_dask(fn: Callable[..., Any], key: str, value: Any, *args: Any) -> Any:
-    return fn(_cached(key, lambda: value), *args)
+def _run_dask(site: Site, job: Job[Any], key: str | None, value: Any) -> Any:
+    shared = None if key is None else SHARED_VALUES.get_or_make(key, lambda: value)
+    return job.run(site, shared)
 
 
 def exit_with_parent(parent: int) -> None:
@@ -107,37 +168,114 @@ def exit_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
+class QuietLink:
+    """A link to nobody: never cancelled, outcomes returned whole (batches, sweeps)."""
+
+    def start(self) -> bool:
+        return True
+
+    def progress(self, doc: dict[str, Any]) -> bool:
+        return False
+
+    def finish(self, outcome: PlanOutcome) -> PlanOutcome:
+        return outcome
+
+
+@dataclass(frozen=True)
+class LocalSite:
+    """The local pool's site: the caller's data directory on the shared disk (or none)."""
+
+    data_dir: str | None = None
+
+    def link(self, plan_id: str) -> Link:
+        if self.data_dir is None:
+            return QuietLink()
+        from antpath.service.execution.worker import StoreLink
+
+        return StoreLink.open(self.data_dir, plan_id)
+
+
+def cancel_event_name(plan_id: str) -> str:
+    """The Dask ``Event`` a plan's link reads its cancel flag from."""
+    return f"antpath-cancel-{plan_id}"
+
+
+class DaskLink:
+    """A Dask worker's link: events to the caller's client, the cancel flag from an Event."""
+
+    def __init__(self, plan_id: str) -> None:
+        from distributed import Event, get_worker
+
+        self.plan_id = plan_id
+        self.worker = get_worker()
+        self.cancel = Event(cancel_event_name(plan_id))
+
+    def _send(self, event: str, **extra: Any) -> None:
+        self.worker.log_event(PLAN_TOPIC, {"id": self.plan_id, "event": event, **extra})
+
+    def start(self) -> bool:
+        if self.cancel.is_set():
+            return False
+        self._send("started")
+        return True
+
+    def progress(self, doc: dict[str, Any]) -> bool:
+        self._send("progress", progress=doc)
+        return bool(self.cancel.is_set())
+
+    def finish(self, outcome: PlanOutcome) -> PlanOutcome:
+        return outcome  # the caller stores it (its store is not here)
+
+
+@dataclass(frozen=True)
+class DaskSite:
+    """A Dask worker's site: nothing shared with the caller but the Dask cluster."""
+
+    def link(self, plan_id: str) -> Link:
+        return DaskLink(plan_id)
+
+
 # ----------------------------------------------------------------------------- the seam
 
 
 class Executor:
-    """What both executors offer."""
+    """What every executor offers (see the module docstring)."""
 
     kind = "local"
-    #: True when the workers see this machine's disk (the API's data directory).
-    same_host = True
     workers = 1
+    #: The site the executor's jobs run against.
+    site: Site = LocalSite()
 
-    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
+    def submit(self, job: Job[OutT], shared: Shared | None = None) -> cf.Future[OutT]:
+        """Run ``job.run(site, value)`` on a worker, ``value`` the one behind ``shared``."""
         raise NotImplementedError
 
     def share(self, key: str, value: Any) -> Shared:
+        """Hand ``value`` to the workers once under ``key`` (again: the same handle)."""
         raise NotImplementedError
 
-    def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
-                      ) -> cf.Future[Any]:
-        """``fn(value, *args)`` on a worker, ``value`` the one behind ``shared``."""
+    def shared(self, key: str) -> Shared | None:
+        """The handle of a value already shared under ``key``, or None."""
         raise NotImplementedError
 
     def cancel(self, fut: cf.Future[Any]) -> bool:
-        """Cancel a task that has not started; True when it will not run."""
+        """Stop a task: one not started does not run (True); a started job with a
+        ``cancel_key`` is told to stop through its link (False: it ends on its own)."""
         return fut.cancel()
+
+    def listen(self, callback: EventCallback) -> None:
+        """Receive the start and progress of plans whose links cannot write the caller's
+        store themselves (none on the local pool: its links write the store)."""
+
+    def chunk(self, calls: int) -> int:
+        """How many consecutive calls of :func:`map_tasks` go to a worker at once."""
+        return 1
 
     def worker_pids(self) -> list[int]:
         raise NotImplementedError
 
-    def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
-        """``fn(*args)`` once on every worker (warm-up)."""
+    def run_on_workers(self, job: Job[OutT]) -> list[OutT]:
+        """``job`` once on every worker (warm-up)."""
         raise NotImplementedError
 
     def close(self, timeout: float = 10.0) -> None:
@@ -187,10 +325,10 @@ class LocalExecutor(Executor):
     """
 
     kind = "local"
-    same_host = True
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, *, data_dir: str | Path | None = None) -> None:
         self.workers = max(1, int(workers))
+        self.site = LocalSite(None if data_dir is None else str(data_dir))
         self._slots = [_Slot() for _ in range(self.workers)]
         self._lock = threading.RLock()
         self._queue: deque[int] = deque()
@@ -253,7 +391,11 @@ class LocalExecutor(Executor):
                 if self._queue:
                     self._send(slot, self._queue.popleft())
 
-    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
+    def submit(self, job: Job[OutT], shared: Shared | None = None) -> cf.Future[OutT]:
+        key, ref = (None, None) if shared is None else (shared.key, shared.ref)
+        return self._call(_run_local, self.site, job, key, ref)
+
+    def _call(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
         fut: cf.Future[Any] = cf.Future()
         with self._lock:
             if self._closed:
@@ -328,7 +470,7 @@ class LocalExecutor(Executor):
         code = proc.exitcode
         if entry is not None:
             entry[0].set_exception(WorkerDied(f"worker process {proc.pid} died "
-                                              f"(exit code {code})"))
+                                              f"(exit code {code})", started=None))
 
     # ---------------------------------------------------------- the seam
 
@@ -351,16 +493,17 @@ class LocalExecutor(Executor):
             self._shared[key] = Shared(key, str(path))
         return self._shared[key]
 
-    def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
-                      ) -> cf.Future[Any]:
-        return self.submit(_call_local, fn, shared.key, shared.ref, *args)
+    def shared(self, key: str) -> Shared | None:
+        return self._shared.get(key)
 
     def worker_pids(self) -> list[int]:
         with self._lock:
             return [s.proc.pid for s in self._slots if s.proc is not None and s.proc.is_alive()]
 
-    def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
-        futs = [self.submit(fn, *args) for _ in range(self.workers)]
+    def run_on_workers(self, job: Job[OutT]) -> list[OutT]:
+        # (the pool hands each to an idle worker: a warm-up job lingers a little, so that
+        # every worker gets one)
+        futs = [self.submit(job) for _ in range(self.workers)]
         return [f.result() for f in futs]
 
     def close(self, timeout: float = 10.0) -> None:
@@ -393,7 +536,7 @@ class DaskExecutor(Executor):
     """A Dask ``distributed`` client: a running scheduler, or a loopback ``LocalCluster``."""
 
     kind = "dask"
-    same_host = False
+    site: Site = DaskSite()
 
     def __init__(self, scheduler: str) -> None:
         from distributed import Client, as_completed
@@ -421,10 +564,14 @@ class DaskExecutor(Executor):
             raise UserError(f"cannot reach the Dask scheduler at {scheduler}: "
                             f"{_one_line(exc)}", field="--scheduler") from None
         self.address = address
-        self._outer: dict[Any, cf.Future[Any]] = {}
+        self._outer: dict[Any, tuple[cf.Future[Any], str | None]] = {}
         self._counted = (1, 0.0)
         self._work = threading.Event()
         self._closed = False
+        self._cancelled: set[str] = set()
+        self._listener: EventCallback | None = None
+        # the plans' events arrive on the client's loop: handed on by one thread, in order
+        self._events: cf.ThreadPoolExecutor | None = None
         self._collector = threading.Thread(target=self._collect, name="antpath-dask-results",
                                            daemon=True)
         self._collector.start()
@@ -441,15 +588,49 @@ class DaskExecutor(Executor):
                 self._counted = (max(1, len(info["workers"])), now)
         return self._counted[0]
 
-    def _bridge(self, dfut: Any) -> cf.Future[Any]:
+    def chunk(self, calls: int) -> int:
+        # the scheduler's few milliseconds per task paid once per chunk
+        return max(1, min(8, calls // (8 * self.workers)))
+
+    # ---------------------------------------------------------- events
+
+    def listen(self, callback: EventCallback) -> None:
+        if self._events is None:
+            self._events = cf.ThreadPoolExecutor(1, thread_name_prefix="antpath-events")
+            self.client.subscribe_topic(PLAN_TOPIC, self._on_event)
+        self._listener = callback
+
+    def _on_event(self, event: Any) -> None:
+        msg = event[1] if isinstance(event, tuple | list) and len(event) == 2 else event
+        if self._events is not None and isinstance(msg, dict):
+            with contextlib.suppress(RuntimeError):
+                self._events.submit(self._deliver, msg)
+
+    def _deliver(self, msg: dict[str, Any]) -> None:
+        try:
+            if self._listener is not None:
+                self._listener(str(msg["id"]), str(msg.get("event")), msg.get("progress"))
+        except Exception:  # noqa: BLE001 - a late event for a gone plan
+            log.debug("event %r not applied", msg, exc_info=True)
+
+    def _flush_events(self) -> None:
+        """Wait until the events received so far are delivered (before an outcome)."""
+        if self._events is not None:
+            with contextlib.suppress(RuntimeError, cf.TimeoutError):
+                self._events.submit(lambda: None).result(timeout=5)
+
+    # ---------------------------------------------------------- tasks
+
+    def _bridge(self, dfut: Any, cancel_key: str | None) -> cf.Future[Any]:
         """A concurrent future for a Dask one; results are gathered by one collector thread
         through ``as_completed`` (concurrently on the client's loop, not one by one)."""
         outer: cf.Future[Any] = cf.Future()
         outer.set_running_or_notify_cancel()
-        outer._antpath_dask = dfut  # type: ignore[attr-defined]
         with self._lock:
-            self._outer[dfut.key] = outer
+            self._outer[dfut.key] = (outer, cancel_key)
             self._ac.add(dfut)
+        outer._antpath_cancel = cancel_key  # type: ignore[attr-defined]
+        outer._antpath_dask = dfut  # type: ignore[attr-defined]
         self._work.set()
         return outer
 
@@ -469,9 +650,12 @@ class DaskExecutor(Executor):
                 log.exception("collecting a Dask result failed")
                 continue
             with self._lock:
-                outer = self._outer.pop(dfut.key, None)
+                outer, cancel_key = self._outer.pop(dfut.key, (None, None))
             if outer is None:
                 continue
+            if cancel_key is not None:
+                self._flush_events()  # progress delivered before the final state
+                self._clear_cancel(cancel_key)
             status = dfut.status
             if status == "finished":
                 outer.set_result(res)
@@ -481,14 +665,16 @@ class DaskExecutor(Executor):
                 outer.set_exception(TaskCancelled("cancelled"))
             elif isinstance(exc, KilledWorker):
                 outer.set_exception(WorkerDied(f"the Dask worker running the task died "
-                                               f"({_one_line(exc)})"))
+                                               f"({_one_line(exc)})", started=True))
             elif isinstance(exc, BaseException):
                 outer.set_exception(exc)
             else:
                 outer.set_exception(RuntimeError(f"the Dask task ended {status}: {exc!r}"))
 
-    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future[Any]:
-        return self._bridge(self.client.submit(fn, *args, pure=False))
+    def submit(self, job: Job[OutT], shared: Shared | None = None) -> cf.Future[OutT]:
+        key, value = (None, None) if shared is None else (shared.key, self._current(shared.key))
+        dfut = self.client.submit(_run_dask, self.site, job, key, value, pure=False)
+        return self._bridge(dfut, getattr(job, "cancel_key", None))
 
     def share(self, key: str, value: Any) -> Shared:
         with self._lock:
@@ -498,6 +684,10 @@ class DaskExecutor(Executor):
                 self._shared[key] = Shared(key, fut)
                 self._values[key] = value
             return self._shared[key]
+
+    def shared(self, key: str) -> Shared | None:
+        with self._lock:
+            return self._shared.get(key)
 
     def _current(self, key: str) -> Any:
         """The scattered future of ``key``, scattered again if its data was lost."""
@@ -510,26 +700,41 @@ class DaskExecutor(Executor):
                 self._shared[key] = Shared(key, fut)
             return fut
 
-    def submit_shared(self, fn: Callable[..., Any], shared: Shared, *args: Any
-                      ) -> cf.Future[Any]:
-        return self._bridge(self.client.submit(_call_dask, fn, shared.key,
-                                               self._current(shared.key), *args, pure=False))
-
     def cancel(self, fut: cf.Future[Any]) -> bool:
-        dfut = getattr(fut, "_antpath_dask", None)
-        if dfut is None:
+        """Set the job's cancel Event: its link sees it at start or at its next progress
+        tick (a task not started yet starts, sees it and ends at once)."""
+        if fut.done():
             return False
+        key = getattr(fut, "_antpath_cancel", None)
+        if key is None:  # no link to tell: the task need not run (or its result is dropped)
+            with contextlib.suppress(Exception):
+                self.client.cancel([fut._antpath_dask])  # type: ignore[attr-defined]
+            return False
+        from distributed import Event
+
         with contextlib.suppress(Exception):
-            self.client.cancel([dfut])
-        return False  # it may be running already: the caller's cancel flag stops it
+            Event(cancel_event_name(key), client=self.client).set()
+            with self._lock:
+                self._cancelled.add(key)
+        return False
+
+    def _clear_cancel(self, key: str) -> None:
+        with self._lock:
+            if key not in self._cancelled:
+                return
+            self._cancelled.discard(key)
+        from distributed import Event
+
+        with contextlib.suppress(Exception):
+            Event(cancel_event_name(key), client=self.client).clear()
 
     def worker_pids(self) -> list[int]:
         return sorted(int(p) for p in self.client.run(os.getpid).values())
 
-    def run_on_workers(self, fn: Callable[..., Any], *args: Any) -> list[Any]:
+    def run_on_workers(self, job: Job[OutT]) -> list[OutT]:
         addresses = list(self.client.scheduler_info(n_workers=-1)["workers"])
-        futs = [self.client.submit(fn, *args, workers=[a], allow_other_workers=False,
-                                   pure=False) for a in addresses]
+        futs = [self.client.submit(_run_dask, self.site, job, None, None, workers=[a],
+                                   allow_other_workers=False, pure=False) for a in addresses]
         return list(self.client.gather(futs))
 
     def close(self, timeout: float = 10.0) -> None:
@@ -540,6 +745,8 @@ class DaskExecutor(Executor):
         if self._cluster is not None:
             with contextlib.suppress(Exception):
                 self._cluster.close(timeout=timeout)
+        if self._events is not None:
+            self._events.shutdown(wait=True)
         self._shared.clear()
         self._values.clear()
 
@@ -547,6 +754,38 @@ class DaskExecutor(Executor):
         where = self.scheduler if self._cluster is None else \
             f"{self.scheduler} (LocalCluster at {self.address})"
         return f"dask {where}, {self.workers} workers"
+
+
+class ThreadExecutor(Executor):
+    """Jobs on threads of this process (a debugging and testing aid: what a job does is
+    seen in this process; the same site as the local pool's)."""
+
+    kind = "threads"
+
+    def __init__(self, workers: int = 1, *, data_dir: str | Path | None = None) -> None:
+        self.workers = max(1, int(workers))
+        self.site = LocalSite(None if data_dir is None else str(data_dir))
+        self._pool = cf.ThreadPoolExecutor(self.workers, thread_name_prefix="antpath-job")
+        self._shared: dict[str, Shared] = {}
+
+    def submit(self, job: Job[OutT], shared: Shared | None = None) -> cf.Future[OutT]:
+        return self._pool.submit(job.run, self.site, None if shared is None else shared.ref)
+
+    def share(self, key: str, value: Any) -> Shared:
+        return self._shared.setdefault(key, Shared(key, value))
+
+    def shared(self, key: str) -> Shared | None:
+        return self._shared.get(key)
+
+    def worker_pids(self) -> list[int]:
+        return [os.getpid()]
+
+    def run_on_workers(self, job: Job[OutT]) -> list[OutT]:
+        return [job.run(self.site, None)]
+
+    def close(self, timeout: float = 10.0) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        self._shared.clear()
 
 
 def start_local_cluster(n: int) -> Any:
@@ -586,10 +825,15 @@ def local_workers(scheduler: str) -> int | None:
     raise UserError(f"{scheduler!r} is not tcp://HOST:PORT or local:N", field="--scheduler")
 
 
-def open_executor(scheduler: str | None, *, workers: int | None = None) -> Executor:
-    """The local pool (``scheduler`` None) or a Dask client; unreachable = one-line error."""
+def open_executor(scheduler: str | None, *, workers: int | None = None,
+                  data_dir: str | Path | None = None) -> Executor:
+    """The local pool (``scheduler`` None) or a Dask client; unreachable = one-line error.
+
+    ``data_dir`` is the API's data directory, which the local pool's plan links write to
+    (the Dask workers do not see it).
+    """
     if scheduler is None:
-        return LocalExecutor(workers or os.cpu_count() or 1)
+        return LocalExecutor(workers or os.cpu_count() or 1, data_dir=data_dir)
     local_workers(scheduler)  # validate before importing distributed
     return DaskExecutor(scheduler)
 
@@ -605,31 +849,31 @@ class Lost:
     detail: str
 
 
-def _chunk_shared(value: Any, fn: Callable[..., Any], arglist: list[tuple[Any, ...]]
-                  ) -> list[Any]:
-    return [fn(value, *a) for a in arglist]
+@dataclass(frozen=True)
+class Chunk:
+    """Several jobs run one after the other on one worker (:func:`map_tasks`)."""
+
+    jobs: tuple[Job[Any], ...]
+
+    def run(self, site: Site, shared: Any) -> list[Any]:
+        return [job.run(site, shared) for job in self.jobs]
 
 
-def _chunk_plain(fn: Callable[..., Any], arglist: list[tuple[Any, ...]]) -> list[Any]:
-    return [fn(*a) for a in arglist]
-
-
-def map_tasks(executor: Executor, fn: Callable[..., Any],
-              calls: Sequence[tuple[Shared | None, tuple[Any, ...]]], *,
+def map_tasks(executor: Executor, calls: Sequence[tuple[Shared | None, Job[Any]]], *,
               retries: int = RETRIES, window: int | None = None,
               chunk: int | None = None) -> Iterator[tuple[int, Any]]:
-    """Run ``fn([shared value,] *args)`` for every ``(shared, args)`` of ``calls``; yield
-    ``(i, result)`` as tasks finish.
+    """Run every ``(shared, job)`` of ``calls``; yield ``(i, outcome)`` as jobs finish.
 
-    Consecutive calls go to a worker ``chunk`` at a time (default: 1 on the local pool; on
-    Dask up to 8, so that the scheduler's few milliseconds per task are paid once per
-    chunk). A chunk whose worker died is submitted again (at most ``retries`` times), then
-    its calls yield a :class:`Lost`. At most ``window`` chunks are in flight (default: 4 per
-    worker), so a dying worker costs a retry of a few calls, not of all of them.
+    Consecutive calls go to a worker ``chunk`` at a time (default
+    :meth:`Executor.chunk`: 1 on the local pool; on Dask up to 8, so that the scheduler's few
+    milliseconds per task are paid once per chunk). A chunk whose worker died is submitted
+    again (at most ``retries`` times), then its calls yield a :class:`Lost`. At most
+    ``window`` chunks are in flight (default: 4 per worker), so a dying worker costs a retry
+    of a few calls, not of all of them.
     """
     workers = executor.workers
     if chunk is None:
-        chunk = 1 if executor.same_host else max(1, min(8, len(calls) // (8 * workers)))
+        chunk = executor.chunk(len(calls))
     groups: list[list[int]] = []
     for i, (shared, _) in enumerate(calls):
         if groups and len(groups[-1]) < chunk and calls[groups[-1][0]][0] is shared:
@@ -644,11 +888,7 @@ def map_tasks(executor: Executor, fn: Callable[..., Any],
     def launch(g: int) -> None:
         attempts[g] += 1
         shared = calls[groups[g][0]][0]
-        arglist = [calls[i][1] for i in groups[g]]
-        if shared is not None:
-            fut = executor.submit_shared(_chunk_shared, shared, fn, arglist)
-        else:
-            fut = executor.submit(_chunk_plain, fn, arglist)
+        fut = executor.submit(Chunk(tuple(calls[i][1] for i in groups[g])), shared)
         flight[fut] = g
 
     try:

@@ -1,15 +1,13 @@
 """The API's job manager: grid builds and plans off the event loop, progress, cancel.
 
-The work itself runs in :mod:`antpath.service.execution.worker` on an executor
-(:mod:`antpath.service.execution.executor`): the local process pool (default) or a Dask cluster. The
-store stays here, on the API host:
-
-* on the local pool the workers open the same data directory (they share this disk): a
-  plan's worker marks it running, writes its progress and its recording and its final
-  state itself;
-* on Dask the workers share nothing: a plan's start and progress arrive as Dask events and
-  are written here; the result and the recording's bytes come back with the task and are
-  stored here; a cancel sets a Dask ``Event`` the worker checks at every progress tick.
+The work itself runs as the typed jobs of :mod:`antpath.service.execution.worker` on an
+executor (:mod:`antpath.service.execution.executor`): the local process pool (default) or a
+Dask cluster, behind one seam: a job goes in, a future of its typed outcome comes out. The
+store stays here, on the API host. Where a plan's start, progress and outcome are written
+is the executor's site's business (on the local pool the workers write the shared store;
+from Dask they arrive as events, given to :meth:`Jobs._on_event`, and as an outcome not yet
+stored, stored here with the same :func:`~.worker.store_outcome`); the manager never asks
+which executor it has.
 
 Plans are durable: a plan accepted (202) is in the store as ``queued`` before the answer,
 and is submitted again when the service restarts on the same data directory
@@ -26,7 +24,6 @@ import concurrent.futures as cf
 import contextlib
 import functools
 import logging
-import threading
 import uuid
 from typing import Any
 
@@ -36,26 +33,25 @@ from antpath.geometry.scene import MeshObstacle, MeshSource, parse_scene
 from antpath.request import PlanRequest
 from antpath.service.artifacts.text import pitch_as_given
 from antpath.service.errors import Unavailable, UserError
+from antpath.service.execution.cache import LRU
 from antpath.service.execution.executor import (
     RETRIES,
     Executor,
-    LocalExecutor,
+    Shared,
     TaskCancelled,
     WorkerDied,
     open_executor,
 )
 from antpath.service.execution.planning import validate_request
 from antpath.service.execution.worker import (
-    PLAN_TOPIC,
-    build_job,
-    cancel_event_name,
+    BuildJob,
+    PlanJob,
+    PlanOutcome,
+    VerifyJob,
+    WarmUp,
     grid_counts,
     mesh_loader,
-    plan_job,
-    remote_build_job,
-    remote_plan_job,
-    verify_job,
-    warm_up,
+    store_outcome,
 )
 from antpath.service.server.models import PlanIn, SceneIn, plan_request
 from antpath.service.server.problems import problem
@@ -84,54 +80,29 @@ def _bytes_writer(data: bytes) -> Any:
     return write
 
 
-class _LRU:
-    def __init__(self, size: int) -> None:
-        from collections import OrderedDict
-
-        self.size = size
-        self.data: OrderedDict[str, Any] = OrderedDict()
-        self.lock = threading.Lock()
-
-    def get(self, key: str) -> Any:
-        with self.lock:
-            if key in self.data:
-                self.data.move_to_end(key)
-                return self.data[key]
-        return None
-
-    def put(self, key: str, value: Any) -> None:
-        with self.lock:
-            self.data[key] = value
-            self.data.move_to_end(key)
-            while len(self.data) > self.size:
-                self.data.popitem(last=False)
-
-
 class Jobs:
     """The API's side of the executor: submit, wait, cancel; scene builds with a grid cache.
 
     ``scheduler`` is None for the local pool of ``workers`` processes, else a Dask address
     (``tcp://HOST:PORT`` or ``local:N``), connected here (one-line error when unreachable).
+    ``executor`` replaces both (an executor made by the caller, closed by :meth:`shutdown`).
     """
 
     def __init__(self, store: Store, *, workers: int, max_cells: int | None,
                  max_ant_walks: int | None = None,
                  max_memory: int | None = DEFAULT_MAX_MEMORY,
-                 scheduler: str | None = None) -> None:
+                 scheduler: str | None = None, executor: Executor | None = None) -> None:
         self.store = store
         self.max_cells = max_cells
         self.max_memory = max_memory
         self.max_ant_walks = max_ant_walks
-        self.executor: Executor = open_executor(scheduler, workers=workers)
-        self._futures: dict[str, cf.Future[Any]] = {}
+        self.executor: Executor = executor if executor is not None else open_executor(
+            scheduler, workers=workers, data_dir=store.root)
+        self._futures: dict[str, cf.Future[PlanOutcome]] = {}
         self._builds: dict[str, cf.Future[Any]] = {}
-        self._grids = _LRU(8)
+        self._grids: LRU[Grid] = LRU(8)
         self._closing = False
-        self._writer: cf.ThreadPoolExecutor | None = None
-        if not self.executor.same_host:
-            # Dask events arrive on the client's loop: store writes go to one thread, in order
-            self._writer = cf.ThreadPoolExecutor(1, thread_name_prefix="antpath-events")
-            self.executor.client.subscribe_topic(PLAN_TOPIC, self._on_event)  # type: ignore[attr-defined]
+        self.executor.listen(self._on_event)
 
     @property
     def workers(self) -> int:
@@ -141,9 +112,7 @@ class Jobs:
 
     def warm_up(self) -> list[int]:
         """Start every worker (imports and JIT done once, before the first request)."""
-        if isinstance(self.executor, LocalExecutor):
-            return self.executor.run_on_workers(warm_up, str(self.store.root))
-        return self.executor.run_on_workers(warm_up, None, 0.0)
+        return self.executor.run_on_workers(WarmUp())
 
     def resume(self) -> int:
         """Submit the plans the store holds as queued (a restart's); returns how many."""
@@ -163,38 +132,28 @@ class Jobs:
         for plan_id, fut in list(self._futures.items()):
             with contextlib.suppress(Exception):
                 self.store.request_cancel(plan_id, reason=CANCEL_SHUTDOWN)
-            if not self.executor.same_host:
-                self._set_cancel(plan_id)
             self.executor.cancel(fut)
-        if self._futures and not self.executor.same_host:
+        if self._futures:
             cf.wait(list(self._futures.values()), timeout=min(timeout, 5.0))
         self.executor.close(timeout)
-        if self._writer is not None:
-            self._writer.shutdown(wait=True)
         self.store.requeue_live(count=False)
         self.store.recover_files()
 
     # -------------------------------------------------------------- scenes
 
     def grid(self, content_hash: str) -> Grid:
-        grid = self._grids.get(content_hash)
-        if grid is None:
+        def load() -> Grid:
             with open(self.store.grid_path(content_hash), "rb") as f:
-                grid = load_npz(f)
-            self._grids.put(content_hash, grid)
-        return grid  # type: ignore[no-any-return]
+                return load_npz(f)
 
-    def _submit_build(self, doc: dict[str, Any], content_hash: str,
-                      mesh_ids: tuple[str, ...]) -> cf.Future[Any]:
-        if self.executor.same_host:
-            return self.executor.submit(build_job, str(self.store.root), doc, self.max_cells,
-                                       self.max_memory)
+        return self._grids.get_or_make(content_hash, load)
+
+    def _submit_build(self, doc: dict[str, Any], mesh_ids: tuple[str, ...]) -> cf.Future[Any]:
         meshes = {}
         for mid in mesh_ids:
             row, data = self.store.mesh_bytes(mid)
             meshes[mid] = MeshSource(name=row.filename, data=data, file_type=row.format)
-        return self.executor.submit(remote_build_job, doc, meshes, self.max_cells,
-                                   self.max_memory)
+        return self.executor.submit(BuildJob(doc, meshes, self.max_cells, self.max_memory))
 
     async def create_scene(self, body: SceneIn) -> tuple[SceneRow, bool]:
         """Validate a scene, build (or reuse) its grid, store it; (row, created)."""
@@ -214,7 +173,7 @@ class Jobs:
         else:
             fut = self._builds.get(scene.content_hash)
             if fut is None:
-                fut = self._submit_build(doc, scene.content_hash, mesh_ids)
+                fut = await asyncio.to_thread(self._submit_build, doc, mesh_ids)
                 self._builds[scene.content_hash] = fut
                 fut.add_done_callback(self._build_done(scene.content_hash))
             try:
@@ -222,12 +181,11 @@ class Jobs:
             except WorkerDied:
                 raise Unavailable("the worker building the grid died; nothing was stored, "
                                   "try again") from None
-            if not out["ok"]:
-                raise ProblemError(out["problem"])
-            if "npz" in out and not path.exists():
-                data = out["npz"]
-                await asyncio.to_thread(write_atomic, path, _bytes_writer(data))
-            counts = out["grid"]
+            if out.problem is not None:
+                raise ProblemError(out.problem)
+            if out.npz is not None and not path.exists():
+                await asyncio.to_thread(write_atomic, path, _bytes_writer(out.npz))
+            counts = out.counts
         grid_doc = {**counts, "cells_xyz": list(scene.cells),
                     "connectivity": scene.connectivity,
                     "pitch": pitch_as_given(scene.pitch, doc),
@@ -259,30 +217,29 @@ class Jobs:
         row = self.store.add_plan(plan_id, scene_row.id, request.to_doc())
         if self._closing:
             raise Unavailable("the service is stopping; the plan is queued for its next start")
+        if self.executor.shared(scene_row.content_hash) is None:
+            await asyncio.to_thread(self._scene_payload, scene_row)
         self._launch(row, scene_row)
         return row
 
     def _validate(self, content_hash: str, request: PlanRequest) -> None:
         validate_request(self.grid(content_hash), request, max_ant_walks=self.max_ant_walks)
 
-    def _scene_payload(self, scene_row: SceneRow) -> Any:
-        def load() -> tuple[Any, Grid]:
+    def _scene_payload(self, scene_row: SceneRow) -> Shared:
+        """The scene and its grid, shared with the workers once (by content hash)."""
+        shared = self.executor.shared(scene_row.content_hash)
+        if shared is None:
             scene = parse_scene(scene_row.doc, load_mesh=mesh_loader(self.store),
                                 max_cells=None, max_memory=None)
-            return scene, self.grid(scene_row.content_hash)
-
-        shared = getattr(self.executor, "_shared", {}).get(scene_row.content_hash)
-        return shared or self.executor.share(scene_row.content_hash, load())
+            shared = self.executor.share(scene_row.content_hash,
+                                         (scene, self.grid(scene_row.content_hash)))
+        return shared
 
     def _launch(self, row: PlanRow, scene_row: SceneRow | None = None) -> None:
         try:
-            if self.executor.same_host:
-                fut = self.executor.submit(plan_job, str(self.store.root), row.id)
-            else:
-                scene_row = scene_row or self.store.get_scene(row.scene_id)
-                fut = self.executor.submit_shared(remote_plan_job,
-                                                  self._scene_payload(scene_row), row.id,
-                                                  row.request)
+            scene_row = scene_row or self.store.get_scene(row.scene_id)
+            fut = self.executor.submit(PlanJob(row.id, row.request),
+                                       self._scene_payload(scene_row))
         except Exception as exc:
             log.exception("submitting plan %s failed", row.id)
             raise Unavailable(f"the executor did not take the plan ({exc}); it stays queued "
@@ -290,7 +247,7 @@ class Jobs:
         self._futures[row.id] = fut
         fut.add_done_callback(functools.partial(self._plan_finished, row.id))
 
-    def _plan_finished(self, plan_id: str, fut: cf.Future[Any]) -> None:
+    def _plan_finished(self, plan_id: str, fut: cf.Future[PlanOutcome]) -> None:
         try:
             self._finish(plan_id, fut)
         except Exception:  # a callback must never raise into the executor's thread
@@ -299,7 +256,7 @@ class Jobs:
             if self._futures.get(plan_id) is fut:
                 self._futures.pop(plan_id, None)
 
-    def _finish(self, plan_id: str, fut: cf.Future[Any]) -> None:
+    def _finish(self, plan_id: str, fut: cf.Future[PlanOutcome]) -> None:
         if fut.cancelled():
             if not self._closing:  # (at shutdown it stays queued for the next start)
                 self.store.finish_plan(plan_id, "cancelled")
@@ -312,7 +269,8 @@ class Jobs:
             if row.cancel:
                 self.store.finish_plan(plan_id, "cancelled")
                 return
-            exc = WorkerDied("the task lost its input with a dead worker")  # retried below
+            # retried below
+            exc = WorkerDied("the task lost its input with a dead worker", started=True)
         if exc is not None:
             if self._closing:
                 return
@@ -328,8 +286,10 @@ class Jobs:
             if row.cancel:
                 self.store.finish_plan(plan_id, "cancelled")
                 return
-            attempts = self.store.requeue(plan_id, count=row.status == "running"
-                                          or not self.executor.same_host)
+            # an attempt counts once the plan ran (as the store says, unless the executor
+            # knows better)
+            started = row.status == "running" if exc.started is None else exc.started
+            attempts = self.store.requeue(plan_id, count=started)
             if attempts > RETRIES:
                 self.store.finish_plan(plan_id, "failed", error=worker_died(attempts, str(exc)))
                 return
@@ -337,75 +297,28 @@ class Jobs:
             self._launch(self.store.get_plan(plan_id))
             return
         out = fut.result()
-        if isinstance(out, dict):  # a Dask worker's outcome: store it here
-            self._store_outcome(plan_id, out)
+        if not out.stored:
+            store_outcome(self.store, plan_id, out)
 
-    def _store_outcome(self, plan_id: str, out: dict[str, Any]) -> None:
-        status = out["status"]
-        if status == "cancelled" and self.store.cancel_reason(plan_id) == CANCEL_SHUTDOWN:
-            return  # stays queued for the next start
-        data = out.get("mcap")
-        if data:
-            try:
-                write_atomic(self.store.run_path(plan_id), _bytes_writer(data))
-            except OSError as exc:
-                log.exception("recording of plan %s failed", plan_id)
-                if status == "done":
-                    self.store.finish_plan(plan_id, "failed", error=problem(
-                        500, f"the recording could not be written: {exc}",
-                        slug="plan-failed", title="Plan failed"))
-                    return
-        if self._writer is not None:  # progress written before this final state
-            with contextlib.suppress(RuntimeError):
-                self._writer.submit(lambda: None).result(timeout=5)
-        self.store.finish_plan(plan_id, status, result=out["result"], error=out["error"],
-                               progress=out["progress"])
-        self._clear_cancel(plan_id)
-
-    # -------------------------------------------------------------- Dask events
-
-    def _on_event(self, event: Any) -> None:
-        msg = event[1] if isinstance(event, tuple | list) and len(event) == 2 else event
-        if self._writer is not None and isinstance(msg, dict):
-            with contextlib.suppress(RuntimeError):
-                self._writer.submit(self._apply_event, msg)
-
-    def _apply_event(self, msg: dict[str, Any]) -> None:
-        try:
-            plan_id = str(msg["id"])
-            if msg.get("event") == "started":
-                self.store.start_plan(plan_id)
-            elif msg.get("event") == "progress":
-                self.store.set_progress(plan_id, msg["progress"])
-        except Exception:  # noqa: BLE001 - a late event for a gone plan
-            log.debug("event %r not applied", msg, exc_info=True)
-
-    def _set_cancel(self, plan_id: str) -> None:
-        from distributed import Event
-
-        with contextlib.suppress(Exception):
-            Event(cancel_event_name(plan_id), client=self.executor.client).set()  # type: ignore[attr-defined]
-
-    def _clear_cancel(self, plan_id: str) -> None:
-        if self.executor.same_host:
-            return
-        from distributed import Event
-
-        with contextlib.suppress(Exception):
-            Event(cancel_event_name(plan_id), client=self.executor.client).clear()  # type: ignore[attr-defined]
+    def _on_event(self, plan_id: str, event: str, progress: dict[str, Any] | None) -> None:
+        """A plan's start or progress that its worker could not write here itself."""
+        if event == "started":
+            self.store.start_plan(plan_id)
+        elif event == "progress" and progress is not None:
+            self.store.set_progress(plan_id, progress)
 
     # -------------------------------------------------------------- API calls
 
     async def verify(self, data: bytes) -> dict[str, Any]:
         """Verify a recording on a worker (CPU-heavy: never on the API's threads)."""
-        fut = self.executor.submit(verify_job, data, self.max_cells, self.max_memory)
+        fut = self.executor.submit(VerifyJob(data, self.max_cells, self.max_memory))
         try:
             out = await asyncio.wrap_future(fut)
         except WorkerDied:
             raise Unavailable("the worker verifying the recording died; try again") from None
-        if not out["ok"]:
-            raise ProblemError(out["problem"])
-        return out["report"]  # type: ignore[no-any-return]
+        if out.problem is not None:
+            raise ProblemError(out.problem)
+        return out.report or {}
 
     async def wait(self, plan_id: str, timeout: float) -> PlanRow:
         loop = asyncio.get_running_loop()
@@ -425,13 +338,11 @@ class Jobs:
     def cancel(self, plan_id: str) -> PlanRow:
         row = self.store.request_cancel(plan_id)
         fut = self._futures.get(plan_id)
-        if self.executor.same_host:
-            if fut is not None and self.executor.cancel(fut):
-                self.store.finish_plan(plan_id, "cancelled")
-        elif row.status in ("queued", "running", "cancelled"):
-            self._set_cancel(plan_id)  # a running plan stops at its next progress tick
-            if row.status == "cancelled" and fut is not None:
-                self.executor.cancel(fut)  # not started: the task need not run at all
+        # the store's flag stops a plan its worker runs against this store; the executor
+        # stops the task itself (not started: it does not run) or tells its link
+        if (fut is not None and row.status in ("queued", "running", "cancelled")
+                and self.executor.cancel(fut)):
+            self.store.finish_plan(plan_id, "cancelled")
         return self.store.get_plan(plan_id)
 
 

@@ -165,19 +165,28 @@ class SweepResult:
 # ----------------------------------------------------------------------------- running
 
 
-def _run_one(payload: tuple[Any, Any], spec: SweepSpec,
-             task: tuple[int, int, float, int]) -> RunOutcome:
-    """One run on a worker; ``payload`` (scene, grid) reaches each worker once, by hash."""
-    from antpath.service.execution.planning import plan_report
-    from antpath.service.execution.worker import scene_world
+@dataclass(frozen=True)
+class SweepRun:
+    """One run of a sweep (a job for any executor); ``shared`` is ``(scene, grid)``."""
 
-    scene, grid, world = scene_world(*payload)
-    vi, _, value, seed = task
-    request = spec.run_request(vi, value, seed)
-    try:
-        report = plan_report(scene, grid, request, world=world)
-    except ACOError as exc:
-        return RunOutcome(vi, value, seed, (), None, None, None, 0.0, error=str(exc))
+    spec: SweepSpec
+    task: tuple[int, int, float, int]
+
+    def run(self, site: Any, shared: tuple[Any, Any]) -> RunOutcome:
+        from antpath.service.execution.planning import plan_report
+        from antpath.service.execution.worker import scene_world
+
+        scene, grid, world = scene_world(*shared)
+        vi, _, value, seed = self.task
+        request = self.spec.run_request(vi, value, seed)
+        try:
+            report = plan_report(scene, grid, request, world=world)
+        except ACOError as exc:
+            return RunOutcome(vi, value, seed, (), None, None, None, 0.0, error=str(exc))
+        return _outcome(vi, value, seed, report)
+
+
+def _outcome(vi: int, value: float, seed: int, report: Any) -> RunOutcome:
     legs = report.result.legs
     colonies = max((len(leg.history) for leg in legs), default=0)
     history: list[float | None] = []
@@ -215,14 +224,14 @@ def run_sweep(spec: SweepSpec, scene: Any, grid: Any, *, workers: int | None = N
     workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
     if executor is None and workers == 1:
         for i, task in enumerate(tasks):
-            outcomes[i] = _run_one((scene, grid), spec, task)
+            outcomes[i] = SweepRun(spec, task).run(None, (scene, grid))
             if on_done is not None:
                 on_done(outcomes[i])  # type: ignore[arg-type]
         return SweepResult(spec, [o for o in outcomes if o is not None])
     ex = executor if executor is not None else LocalExecutor(workers)
     try:
         shared = ex.share(scene.content_hash, (scene, grid))
-        for i, out in map_tasks(ex, _run_one, [(shared, (spec, t)) for t in tasks]):
+        for i, out in map_tasks(ex, [(shared, SweepRun(spec, t)) for t in tasks]):
             if isinstance(out, Lost):
                 vi, _, value, seed = tasks[i]
                 out = RunOutcome(vi, value, seed, (), None, None, None, 0.0,

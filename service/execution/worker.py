@@ -1,17 +1,18 @@
 """Code that runs in a worker process (the local pool's or a Dask worker's), never in the API.
 
-Worker functions never raise: they return plain dicts, so nothing that fails to unpickle can
-break the pool. A plan runs through :func:`run_plan_task` whatever the executor; what
-differs is the *link* to the API:
+One job per kind, each a frozen dataclass run by any executor (:mod:`.executor`) and giving
+one typed outcome: :class:`BuildJob` -> :class:`BuildOutcome`, :class:`PlanJob` ->
+:class:`PlanOutcome`, :class:`VerifyJob` -> :class:`VerifyOutcome`, :class:`BatchPlanJob`
+-> :class:`BatchOutcome`, :class:`WarmUp` -> the worker's pid. Jobs never raise: a failure
+is a problem document in the outcome, so nothing that fails to unpickle can break the pool.
 
-* the local pool's workers share the API's disk: :class:`StoreLink` marks the plan running,
-  writes its progress (throttled) and reads the cancel flag through SQLite, records the run
-  to ``runs/<id>.mcap`` (in memory, then a temporary name and a rename; fsynced just after,
-  see :func:`sync_later`) and writes the final state itself (:func:`plan_job`);
-* a Dask worker has no data directory: :class:`DaskLink` sends its start and progress as
-  Dask events (topic :data:`PLAN_TOPIC`), reads the cancel flag from a Dask ``Event``, and
-  :func:`remote_plan_job` returns the result and the recording's bytes, which the API
-  stores (the store stays on the API host).
+A plan talks to the API through the link its executor's site gives it: on the local pool
+(the workers share the API's disk) :class:`StoreLink` marks the plan running, writes its
+progress (throttled), reads the cancel flag through SQLite and stores the outcome itself
+(:func:`store_outcome`: the recording to ``runs/<id>.mcap`` under a temporary name and a
+rename, fsynced just after, see :func:`sync_later`; then the final state); a Dask worker's
+link sends events and returns the outcome with the recording's bytes, which the API stores
+with the same :func:`store_outcome`.
 """
 
 from __future__ import annotations
@@ -25,35 +26,31 @@ import threading
 import time
 import uuid
 from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import IO, Any
 
 from antpath.aco import Observer, StageEvent
 from antpath.aco.errors import Cancelled
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
-from antpath.geometry.grid import Grid, build_grid, load_npz, save_npz
+from antpath.geometry.grid import Grid, build_grid, save_npz
 from antpath.geometry.scene import MeshSource, Scene, parse_scene
 from antpath.request import PlanRequest
 from antpath.service.errors import DataLost, UserError
+from antpath.service.execution.cache import LRU
+from antpath.service.execution.executor import Link, Site
 from antpath.service.execution.planning import plan_report, solver_params
 from antpath.service.server.problems import from_exception, problem
-from antpath.service.storage.store import (
-    CANCEL_SHUTDOWN,
-    TMP_PREFIX,
-    Store,
-    fsync_dir,
-    write_atomic,
-)
+from antpath.service.storage.store import CANCEL_SHUTDOWN, TMP_PREFIX, Store, fsync_dir
 
 log = logging.getLogger("antpath.worker")
 
+__all__ = ["BatchOutcome", "BatchPlanJob", "BuildJob", "BuildOutcome", "PlanJob",
+           "PlanOutcome", "ProgressObserver", "StoreLink", "VerifyJob", "VerifyOutcome",
+           "WarmUp", "grid_counts", "mesh_loader", "run_plan_task", "scene_world",
+           "store_outcome", "sync_later"]
+
 PROGRESS_INTERVAL = 0.1  # seconds between progress writes / cancel checks in a worker
-PLAN_TOPIC = "antpath-plan"  # Dask event topic: {"id", "event": "started"|"progress", ...}
-REQUEUE = "requeue"  # a plan stopped by the server's shutdown: queued again, not final
-
-
-def cancel_event_name(plan_id: str) -> str:
-    return f"antpath-cancel-{plan_id}"
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -97,44 +94,25 @@ def _jsonable(obj: Any) -> Any:
     return float(obj)
 
 
-_STORES: dict[str, Store] = {}
-_SCENES: dict[str, tuple[Scene, Grid, Any]] = {}
-_SCENES_MAX = 4
+_STORES: LRU[Store] = LRU(4)
+#: A worker's scenes with their World (built once per worker and scene), by content hash.
+_SCENES: LRU[tuple[Scene, Grid, Any]] = LRU(4)
 
 
-def _store(data_dir: str) -> Store:
-    if data_dir not in _STORES:
-        _STORES[data_dir] = Store(Path(data_dir))
-    return _STORES[data_dir]
-
-
-def _remember(key: str, value: tuple[Scene, Grid, Any]) -> tuple[Scene, Grid, Any]:
-    _SCENES[key] = value
-    while len(_SCENES) > _SCENES_MAX:
-        _SCENES.pop(next(iter(_SCENES)))
-    return value
+def open_store(data_dir: str) -> Store:
+    """The store of ``data_dir``, opened once per worker process."""
+    return _STORES.get_or_make(data_dir, lambda: Store(Path(data_dir)))
 
 
 def scene_world(scene: Scene, grid: Grid) -> tuple[Scene, Grid, Any]:
     """``(scene, grid, World)``, the World built once per worker and scene (by hash)."""
-    cached = _SCENES.get(scene.content_hash)
-    if cached is not None:
-        return cached
-    from antpath.geometry.collision import World
 
-    return _remember(scene.content_hash, (scene, grid, World(scene)))
+    def make() -> tuple[Scene, Grid, Any]:
+        from antpath.geometry.collision import World
 
+        return scene, grid, World(scene)
 
-def _stored_scene(store: Store, scene_id: str) -> tuple[Scene, Grid, Any]:
-    row = store.get_scene(scene_id)
-    cached = _SCENES.get(row.content_hash)
-    if cached is not None:
-        return cached
-    scene = parse_scene(row.doc, load_mesh=mesh_loader(store), max_cells=None,
-                        max_memory=None)
-    with open(store.grid_path(row.content_hash), "rb") as f:
-        grid = load_npz(f)
-    return scene_world(scene, grid)
+    return _SCENES.get_or_make(scene.content_hash, make)
 
 
 # ----------------------------------------------------------------------------- warm-up
@@ -144,83 +122,110 @@ _WARM_SCENE = {"workspace": {"min": [0, 0, 0], "max": [4, 4, 2]}, "cells": [4, 4
                                                                "max": [2.8, 2.8, 2]}}]}
 
 
-def warm_up(data_dir: str | None = None, linger: float = 0.3) -> int:
-    """Open the store and run a tiny recorded plan, so that imports and JIT compilation
-    happen at start-up rather than in the first request."""
-    t0 = time.monotonic()
-    if data_dir is not None:
-        _store(data_dir)
-    try:
-        scene = parse_scene(_WARM_SCENE)
-        grid = build_grid(scene)
-        for preset in ("paper", "default"):
-            req = PlanRequest(points=(1, 32), preset=preset, seed=0,
-                              params={"colonies": 2, "ants": 2})
-            plan_report(scene, grid, req, record=io.BytesIO())
-    except Exception:  # warming is best effort
-        log.exception("worker warm-up plan failed")
-    # stay busy a little, so that the next warm-up task starts another worker
-    time.sleep(max(0.0, linger - (time.monotonic() - t0)))
-    return os.getpid()
+@dataclass(frozen=True)
+class WarmUp:
+    """Run a tiny recorded plan, so that imports and JIT compilation happen at start-up
+    rather than in the first request; the outcome is the worker's pid.
+
+    ``linger``: seconds the job stays busy in all, so that the next warm-up job starts
+    another worker of a pool.
+    """
+
+    linger: float = 0.3
+
+    def run(self, site: Site, shared: Any = None) -> int:
+        t0 = time.monotonic()
+        try:
+            scene = parse_scene(_WARM_SCENE)
+            grid = build_grid(scene)
+            for preset in ("paper", "default"):
+                req = PlanRequest(points=(1, 32), preset=preset, seed=0,
+                                  params={"colonies": 2, "ants": 2})
+                plan_report(scene, grid, req, record=io.BytesIO())
+        except Exception:  # warming is best effort
+            log.exception("worker warm-up plan failed")
+        time.sleep(max(0.0, self.linger - (time.monotonic() - t0)))
+        return os.getpid()
 
 
 # ----------------------------------------------------------------------------- scenes
 
 
-def build_job(data_dir: str, doc: dict[str, Any], max_cells: int | None,
-              max_memory: int | None = DEFAULT_MAX_MEMORY) -> dict[str, Any]:
-    """Parse the scene, build its grid and store it under its content hash (local pool)."""
-    try:
-        store = _store(data_dir)
-        scene = parse_scene(doc, load_mesh=mesh_loader(store), max_cells=max_cells,
-                            max_memory=max_memory)
-        path = store.grid_path(scene.content_hash)
-        grid = build_grid(scene)
-        if not path.exists():
-            write_atomic(path, lambda f: save_npz(grid, f))
-        return {"ok": True, "grid": grid_counts(grid), "stats": _jsonable(grid.stats)}
-    except Exception as exc:  # reported to the caller as a problem
-        if from_exception(exc)["status"] >= 500:
-            log.exception("grid build failed")
-        return {"ok": False, "problem": from_exception(exc)}
+@dataclass(frozen=True)
+class BuildOutcome:
+    """A grid build: the grid's counts, stats and ``.npz`` bytes, or a problem document."""
+
+    counts: dict[str, int] | None = None
+    stats: dict[str, Any] | None = None
+    npz: bytes | None = None
+    problem: dict[str, Any] | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.problem is None
 
 
-def remote_build_job(doc: dict[str, Any], meshes: dict[str, MeshSource],
-                     max_cells: int | None,
-                     max_memory: int | None = DEFAULT_MAX_MEMORY) -> dict[str, Any]:
-    """Build a grid on a Dask worker from the scene and its meshes' bytes; returns the
-    grid's ``.npz`` bytes for the API to store."""
-    try:
-        def load(ob: Mapping[str, Any], field: str) -> MeshSource:
-            mid = ob.get("mesh_id")
-            if not isinstance(mid, str) or mid not in meshes:
-                raise UserError(f"no mesh {mid!r}", field=f"{field}.mesh_id")
-            return meshes[mid]
+@dataclass(frozen=True)
+class BuildJob:
+    """Parse a scene (its meshes given as bytes, by id) and build its grid.
 
-        scene = parse_scene(doc, load_mesh=load, max_cells=max_cells, max_memory=max_memory)
-        grid = build_grid(scene)
-        buf = io.BytesIO()
-        save_npz(grid, buf)
-        return {"ok": True, "grid": grid_counts(grid), "stats": _jsonable(grid.stats),
-                "npz": buf.getvalue()}
-    except Exception as exc:  # reported to the caller as a problem
-        if from_exception(exc)["status"] >= 500:
-            log.exception("grid build failed")
-        return {"ok": False, "problem": from_exception(exc)}
+    The outcome holds the grid as ``.npz`` bytes for the caller to store: the worker needs
+    no data directory.
+    """
+
+    doc: dict[str, Any]
+    meshes: Mapping[str, MeshSource]
+    max_cells: int | None
+    max_memory: int | None = DEFAULT_MAX_MEMORY
+
+    def _load(self, ob: Mapping[str, Any], field: str) -> MeshSource:
+        mid = ob.get("mesh_id")
+        if not isinstance(mid, str) or mid not in self.meshes:
+            raise UserError(f"no mesh {mid!r}", field=f"{field}.mesh_id")
+        return self.meshes[mid]
+
+    def run(self, site: Site, shared: Any = None) -> BuildOutcome:
+        try:
+            scene = parse_scene(self.doc, load_mesh=self._load, max_cells=self.max_cells,
+                                max_memory=self.max_memory)
+            grid = build_grid(scene)
+            buf = io.BytesIO()
+            save_npz(grid, buf)
+            return BuildOutcome(grid_counts(grid), _jsonable(grid.stats), buf.getvalue())
+        except Exception as exc:  # reported to the caller as a problem
+            doc = from_exception(exc)
+            if doc["status"] >= 500:
+                log.exception("grid build failed")
+            return BuildOutcome(problem=doc)
 
 
-def verify_job(data: bytes, max_cells: int | None,
-               max_memory: int | None = DEFAULT_MAX_MEMORY) -> dict[str, Any]:
-    """Re-run an uploaded recording from the file alone (``service.replay.verify_run``)."""
-    from antpath.service.artifacts.replay import verify_run
+@dataclass(frozen=True)
+class VerifyOutcome:
+    """A recording's verification report (``VerifyReport.to_doc()``), or a problem."""
 
-    try:
-        return {"ok": True, "report": verify_run(data, max_cells=max_cells,
-                                                  max_memory=max_memory).to_doc()}
-    except Exception as exc:  # reported to the caller as a problem
-        if from_exception(exc)["status"] >= 500:
-            log.exception("replay verification failed")
-        return {"ok": False, "problem": from_exception(exc)}
+    report: dict[str, Any] | None = None
+    problem: dict[str, Any] | None = None
+
+
+@dataclass(frozen=True)
+class VerifyJob:
+    """Re-run an uploaded recording from the file alone (``replay.verify_run``)."""
+
+    data: bytes
+    max_cells: int | None
+    max_memory: int | None = DEFAULT_MAX_MEMORY
+
+    def run(self, site: Site, shared: Any = None) -> VerifyOutcome:
+        from antpath.service.artifacts.replay import verify_run
+
+        try:
+            return VerifyOutcome(report=verify_run(self.data, max_cells=self.max_cells,
+                                                   max_memory=self.max_memory).to_doc())
+        except Exception as exc:  # reported to the caller as a problem
+            doc = from_exception(exc)
+            if doc["status"] >= 500:
+                log.exception("replay verification failed")
+            return VerifyOutcome(problem=doc)
 
 
 # ----------------------------------------------------------------------------- plans
@@ -289,20 +294,42 @@ def expected_colonies(request: PlanRequest, colonies: int) -> int | None:
     return max(k - 1, 0) * colonies
 
 
-def run_plan_task(scene: Scene, grid: Grid, world: Any, request: PlanRequest, link: Any,
-                  recording: IO[bytes]) -> dict[str, Any]:
-    """Run one plan, recorded to ``recording``; its outcome as a plain dict:
-    ``status`` (done, failed, cancelled), ``result``, ``error``, ``progress``."""
+@dataclass(frozen=True)
+class PlanOutcome:
+    """The end of one plan.
+
+    Attributes
+    ----------
+    status : str
+        ``done``, ``failed`` or ``cancelled``.
+    result, error, progress : dict or None
+        The result document (``PlanDoc``), the problem document, the final progress.
+    recording : bytes or None
+        The MCAP recording, while not yet stored.
+    stored : bool
+        True when the worker's link stored the outcome itself (the local pool's).
+    """
+
+    status: str
+    result: dict[str, Any] | None = None
+    error: dict[str, Any] | None = None
+    progress: dict[str, Any] | None = None
+    recording: bytes | None = None
+    stored: bool = False
+
+
+def run_plan_task(scene: Scene, grid: Grid, world: Any, request: PlanRequest, link: Link,
+                  recording: IO[bytes]) -> PlanOutcome:
+    """Run one plan, recorded to ``recording``; its outcome (no recording bytes in it)."""
     try:
         params = solver_params(request)  # plan_report validates the request itself
         observer = ProgressObserver(link, expected_colonies(request, params.colonies))
     except Exception as exc:
-        return {"status": "failed", "result": None, "error": from_exception(exc),
-                "progress": None}
+        return PlanOutcome("failed", error=from_exception(exc))
     status, result, error = "failed", None, None
     try:
-        result = plan_report(scene, grid, request, record=recording, observer=observer,
-                             world=world).to_doc()
+        result = dict(plan_report(scene, grid, request, record=recording, observer=observer,
+                                  world=world).to_doc())
         status = "done"
     except Cancelled:
         status = "cancelled"
@@ -312,8 +339,61 @@ def run_plan_task(scene: Scene, grid: Grid, world: Any, request: PlanRequest, li
             log.exception("plan failed")
             error = problem(500, f"the plan failed: {exc}", slug="plan-failed",
                             title="Plan failed")
-    return {"status": status, "result": result, "error": error,
-            "progress": observer.doc(final=status == "done")}
+    return PlanOutcome(status, result, error, observer.doc(final=status == "done"))
+
+
+@dataclass(frozen=True)
+class PlanJob:
+    """Run one queued plan of the API; ``shared`` is its ``(scene, grid)`` (by hash)."""
+
+    plan_id: str
+    request: dict[str, Any]
+
+    @property
+    def cancel_key(self) -> str:
+        return self.plan_id
+
+    def run(self, site: Site, shared: tuple[Scene, Grid]) -> PlanOutcome:
+        link = site.link(self.plan_id)
+        try:
+            if not link.start():
+                return link.finish(PlanOutcome("cancelled"))
+            scene, grid, world = scene_world(*shared)
+            request = PlanRequest.from_doc(self.request)
+        except Exception as exc:
+            return link.finish(PlanOutcome("failed", error=from_exception(exc)))
+        buf = io.BytesIO()  # recorded in memory, written once (as in-process)
+        out = run_plan_task(scene, grid, world, request, link, buf)
+        return link.finish(replace(out, recording=buf.getvalue()))
+
+
+def store_outcome(store: Store, plan_id: str, out: PlanOutcome) -> None:
+    """Store a plan's outcome: the recording (if any), then the final state.
+
+    A plan cancelled by the server's shutdown stays queued for the next start. A recording
+    that cannot be written fails a plan that was done.
+    """
+    if out.status == "cancelled" and store.cancel_reason(plan_id) == CANCEL_SHUTDOWN:
+        return
+    final = store.run_path(plan_id)
+    if out.recording:
+        tmp = final.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{final.name}")
+        try:
+            with open(tmp, "wb") as f:
+                f.write(out.recording)
+            os.replace(tmp, final)
+        except Exception as exc:  # the recording could not be written
+            log.exception("recording of plan %s failed", plan_id)
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+            if out.status == "done":
+                out = replace(out, status="failed", result=None, error=problem(
+                    500, f"the recording could not be written: {exc}",
+                    slug="plan-failed", title="Plan failed"))
+    store.finish_plan(plan_id, out.status, result=out.result, error=out.error,
+                      progress=out.progress)
+    if out.recording:
+        sync_later(final)
 
 
 class StoreLink:
@@ -322,48 +402,19 @@ class StoreLink:
     def __init__(self, store: Store, plan_id: str) -> None:
         self.store, self.plan_id = store, plan_id
 
+    @classmethod
+    def open(cls, data_dir: str, plan_id: str) -> StoreLink:
+        return cls(open_store(data_dir), plan_id)
+
     def start(self) -> bool:
         return self.store.start_plan(self.plan_id)
 
     def progress(self, doc: dict[str, Any]) -> bool:
         return self.store.set_progress(self.plan_id, doc)
 
-
-def plan_job(data_dir: str, plan_id: str) -> str:
-    """Run one queued plan (local pool) to its final state; returns that state."""
-    store = _store(data_dir)
-    link = StoreLink(store, plan_id)
-    try:
-        if not link.start():
-            return "cancelled"
-        row = store.get_plan(plan_id)
-        request = PlanRequest.from_doc(row.request)
-        scene, grid, world = _stored_scene(store, row.scene_id)
-    except Exception as exc:
-        store.finish_plan(plan_id, "failed", error=from_exception(exc))
-        return "failed"
-    final = store.run_path(plan_id)
-    tmp = final.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}-{final.name}")
-    buf = io.BytesIO()  # recorded in memory, written once (as in-process)
-    out = run_plan_task(scene, grid, world, request, link, buf)
-    if out["status"] == "cancelled" and store.cancel_reason(plan_id) == CANCEL_SHUTDOWN:
-        return REQUEUE
-    try:
-        with open(tmp, "wb") as f:
-            f.write(buf.getbuffer())
-        os.replace(tmp, final)
-    except Exception as exc:  # the recording could not be written
-        log.exception("recording of plan %s failed", plan_id)
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        if out["status"] == "done":
-            out = {**out, "status": "failed", "result": None,
-                   "error": problem(500, f"the recording could not be written: {exc}",
-                                    slug="plan-failed", title="Plan failed")}
-    store.finish_plan(plan_id, out["status"], result=out["result"], error=out["error"],
-                      progress=out["progress"])
-    sync_later(final)
-    return str(out["status"])
+    def finish(self, outcome: PlanOutcome) -> PlanOutcome:
+        store_outcome(self.store, self.plan_id, outcome)
+        return replace(outcome, recording=None, stored=True)
 
 
 _SYNC: queue.SimpleQueue[Path] = queue.SimpleQueue()
@@ -371,7 +422,7 @@ _SYNC_THREAD: threading.Thread | None = None
 
 
 def sync_later(path: Path) -> None:
-    """fsync a renamed file and its folder on a background thread of this worker.
+    """fsync a renamed file and its folder on a background thread of this process.
 
     The file is complete under its name before the plan is marked done (a process killed
     at any point leaves no partial file: the page cache survives it); the fsync against a
@@ -396,61 +447,32 @@ def _syncer() -> None:
             fsync_dir(path.parent)
 
 
-class DaskLink:
-    """A Dask worker's link: events to the API's client, the cancel flag from an Event."""
+@dataclass(frozen=True)
+class BatchOutcome:
+    """One plan of a batch: its result document, or a problem document."""
 
-    def __init__(self, plan_id: str) -> None:
-        from distributed import Event, get_worker
+    result: dict[str, Any] | None = None
+    problem: dict[str, Any] | None = None
 
-        self.plan_id = plan_id
-        self.worker = get_worker()
-        self.cancel = Event(cancel_event_name(plan_id))
-
-    def _send(self, event: str, **extra: Any) -> None:
-        self.worker.log_event(PLAN_TOPIC, {"id": self.plan_id, "event": event, **extra})
-
-    def start(self) -> bool:
-        if self.cancel.is_set():
-            return False
-        self._send("started")
-        return True
-
-    def progress(self, doc: dict[str, Any]) -> bool:
-        self._send("progress", progress=doc)
-        return bool(self.cancel.is_set())
+    @property
+    def ok(self) -> bool:
+        return self.problem is None
 
 
-def remote_plan_job(payload: tuple[Scene, Grid], plan_id: str,
-                    request_doc: dict[str, Any]) -> dict[str, Any]:
-    """Run one plan on a Dask worker; the outcome with the recording's bytes (``mcap``).
+@dataclass(frozen=True)
+class BatchPlanJob:
+    """One plan of a batch (no recording, no progress); ``shared`` is ``(scene, grid)``."""
 
-    ``payload`` (the scene and its grid) reaches each worker once, by hash.
-    """
-    try:
-        link = DaskLink(plan_id)
-        if not link.start():
-            return {"status": "cancelled", "result": None, "error": None, "progress": None,
-                    "mcap": None}
-        scene, grid, world = scene_world(*payload)
-        request = PlanRequest.from_doc(request_doc)
-    except Exception as exc:
-        return {"status": "failed", "result": None, "error": from_exception(exc),
-                "progress": None, "mcap": None}
-    buf = io.BytesIO()
-    out = run_plan_task(scene, grid, world, request, link, buf)
-    return {**out, "mcap": buf.getvalue()}
+    request: dict[str, Any]
 
-
-def plain_plan_job(payload: tuple[Scene, Grid], request_doc: dict[str, Any]) -> dict[str, Any]:
-    """One plan of a batch: ``{"ok": true, "result": ...}`` or ``{"ok": false, "problem"}``
-    (no recording, no progress)."""
-    try:
-        scene, grid, world = scene_world(*payload)
-        result = plan_report(scene, grid, PlanRequest.from_doc(request_doc),
-                             world=world).to_doc()
-        return {"ok": True, "result": result}
-    except Exception as exc:  # reported to the caller as a problem
-        doc = from_exception(exc)
-        if int(doc["status"]) >= 500:
-            log.exception("batch plan failed")
-        return {"ok": False, "problem": doc}
+    def run(self, site: Site, shared: tuple[Scene, Grid]) -> BatchOutcome:
+        try:
+            scene, grid, world = scene_world(*shared)
+            result = plan_report(scene, grid, PlanRequest.from_doc(self.request),
+                                 world=world).to_doc()
+            return BatchOutcome(result=dict(result))
+        except Exception as exc:  # reported to the caller as a problem
+            doc = from_exception(exc)
+            if int(doc["status"]) >= 500:
+                log.exception("batch plan failed")
+            return BatchOutcome(problem=doc)
