@@ -23,7 +23,7 @@ from antpath.aco.result import PlanObserver, StageEvent, TspEvent
 from antpath.aco.tsp import solve_order
 
 if TYPE_CHECKING:
-    from antpath.aco.planner import _Legs as Legs
+    from antpath.aco.planner import Legs
 
 __all__ = ["PAPER_AUTO_MAX_WALKS", "PLAN_ORDER", "auto_order", "paper_auto_order",
            "paper_auto_walks"]

@@ -110,7 +110,7 @@ def resolve_waypoints(grid: Grid, waypoints: NDArray[Any]) -> NDArray[np.int64]:
     return idx
 
 
-class _Legs:
+class Legs:
     """Per-plan state: cost-to-go fields by target point and the solved legs."""
 
     def __init__(self, graph: MoveGraph, idx: NDArray[np.int64], p: Params, exact: bool,
@@ -300,7 +300,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
     idx = plan.targets
     k = idx.size
     graph = move_graph(grid)
-    legs = _Legs(graph, idx, p, exact, rng, observer, t0)
+    legs = Legs(graph, idx, p, exact, rng, observer, t0)
     tsp_history: NDArray[np.float64] = np.zeros(0)
     stage_seconds: dict[str, float] = {}
     notes: list[str] = []
@@ -336,7 +336,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
                    seconds=time.perf_counter() - t0)
 
 
-def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, budget: int,
+def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, budget: int,
               segment_free: SegmentFree | None, grid: Grid, tsp_history: NDArray[np.float64],
               dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
               opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,

@@ -49,7 +49,7 @@ def antpath_tour(M: np.ndarray, seconds: float, seed: int) -> tuple[int, float]:
 def local_search_tours(M: np.ndarray, seconds: float, seed: int) -> tuple[int, int, int]:
     """(NN + 2-opt + Or-opt, best of random restarts + the same local search in ``seconds``,
     restarts)."""
-    from antpath.aco.order.colony import _improve, candidates, nearest_neighbour
+    from antpath.aco.order.colony import candidates, improve_tour, nearest_neighbour
     from antpath.aco.order.tsplib import tour_length
 
     D = M.astype(np.float64)
@@ -57,14 +57,14 @@ def local_search_tours(M: np.ndarray, seconds: float, seed: int) -> tuple[int, i
     cand = candidates(D, 12)
     eps = 1e-12 * float(D.max()) * n
     t = np.append(nearest_neighbour(D, 0), 0)
-    _improve(D, cand, t, eps, True)
+    improve_tour(D, cand, t, eps, True)
     nn = tour_length(M, t[:-1])
     best, runs = nn, 0
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         t = np.append(np.append(0, 1 + rng.permutation(n - 1)), 0)
-        _improve(D, cand, t, eps, True)
+        improve_tour(D, cand, t, eps, True)
         best = min(best, tour_length(M, t[:-1]))
         runs += 1
     return nn, best, runs

@@ -20,8 +20,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry._threads import threads_for
-from antpath.geometry.lattice import _offsets, cell_of, index_of, neighbour
+from antpath.geometry.lattice import cell_of, index_of, neighbour, offsets
+from antpath.geometry.threads import threads_for
 
 __all__ = ["dense_allowed", "directions", "edge_pairs", "lattice_safety", "mask_of_allowed",
            "mask_of_endpoints", "popcount"]
@@ -40,7 +40,7 @@ def directions(connectivity: str) -> NDArray[np.int64]:
     (D, 3) int64
         Offsets ``(dx, dy, dz)``; bit ``k`` of a cell's ``moves`` is direction ``k``.
     """
-    return np.asarray(_offsets(connectivity), np.int64)
+    return np.asarray(offsets(connectivity), np.int64)
 
 
 @nb.njit(cache=True, parallel=True)

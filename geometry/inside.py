@@ -14,8 +14,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry._threads import threads_for
-from antpath.geometry.shapes import _bin_ranges, _fill_bins
+from antpath.geometry.shapes import bin_ranges, fill_bins
+from antpath.geometry.threads import threads_for
 
 __all__ = ["capped_shells", "close_open_boundary", "inside_parity", "make_axis_bins"]
 
@@ -296,9 +296,9 @@ class _AxisBins:
         self.dims = np.maximum(np.ceil((np.maximum(ghi, glo) - glo) / size).astype(np.int64)
                                + 1, 1)
         z0 = np.zeros((len(tlo), 1))
-        ranges = _bin_ranges(np.hstack([tlo, z0]), np.hstack([thi, z0]),
+        ranges = bin_ranges(np.hstack([tlo, z0]), np.hstack([thi, z0]),
                              np.append(self.origin, 0.0), size, np.append(self.dims, 1))
-        start, items = _fill_bins(ranges, np.append(self.dims, 1))
+        start, items = fill_bins(ranges, np.append(self.dims, 1))
         self.start = start
         self.items = self.index[items] if len(items) else items
 

@@ -22,7 +22,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry._threads import threads_for
+from antpath.geometry.threads import threads_for
 
 __all__ = [
     "COMPACT_CONNECTIVITIES",
@@ -183,7 +183,7 @@ class LatticeSpec:
         """
         if not self.compact:
             raise ValueError(f"connectivity {self.connectivity!r} has no fixed directions")
-        return np.asarray(_offsets(self.connectivity), np.int64)
+        return np.asarray(offsets(self.connectivity), np.int64)
 
     @cached_property
     def opposite(self) -> NDArray[np.int64]:
@@ -372,7 +372,7 @@ def elements(cells: tuple[int, int, int]) -> NDArray[np.int64]:
     return out.reshape(-1, 2)
 
 
-def _offsets(connectivity: str) -> list[tuple[int, int, int]]:
+def offsets(connectivity: str) -> list[tuple[int, int, int]]:
     """Lattice offsets ``(dx, dy, dz)`` of a connectivity, self excluded, in table order."""
     out = []
     for dy in (-1, 0, 1):
@@ -458,11 +458,11 @@ def move_table(cells: tuple[int, int, int], connectivity: str) -> NDArray[np.int
         raise ValueError(f"unknown connectivity {connectivity!r}")
     nx, ny, nz = (int(c) for c in cells)
     # Strategy: one numba pass writes every row already compacted (no (N, slots) staging).
-    width = 9 * nz if connectivity == "paper" else 1 + len(_offsets(connectivity))
+    width = 9 * nz if connectivity == "paper" else 1 + len(offsets(connectivity))
     with threads_for(2.0 * nx * ny * nz * width):
         if connectivity == "paper":
             return _paper_table(nx, ny, nz, np.asarray(_PAPER_PLANE, np.int64))
-        return _lattice_table(nx, ny, nz, np.asarray(_offsets(connectivity), np.int64))
+        return _lattice_table(nx, ny, nz, np.asarray(offsets(connectivity), np.int64))
 
 
 @nb.njit(cache=True, parallel=True)

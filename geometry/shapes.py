@@ -20,7 +20,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry._threads import threads_for
+from antpath.geometry.threads import threads_for
 
 __all__ = ["BinsTooLarge", "TriangleBins", "point_query", "segment_hits"]
 
@@ -34,7 +34,7 @@ def _dot(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> fl
 
 
 @nb.njit(cache=True)
-def _pt_tri_d2(p: NDArray[np.float64], t: NDArray[np.float64]) -> float:
+def pt_tri_d2(p: NDArray[np.float64], t: NDArray[np.float64]) -> float:
     """Squared distance point-triangle (closest-feature regions, Ericson 5.1.5)."""
     ax, ay, az = t[0, 0], t[0, 1], t[0, 2]
     abx, aby, abz = t[1, 0] - ax, t[1, 1] - ay, t[1, 2] - az
@@ -85,7 +85,7 @@ def _clamp01(x: float) -> float:
 
 
 @nb.njit(cache=True)
-def _seg_seg_d2(p1x: float, p1y: float, p1z: float, q1x: float, q1y: float, q1z: float,
+def seg_seg_d2(p1x: float, p1y: float, p1z: float, q1x: float, q1y: float, q1z: float,
                 p2x: float, p2y: float, p2z: float, q2x: float, q2y: float,
                 q2z: float) -> float:
     """Squared distance between segments p1q1 and p2q2 (Ericson 5.1.9), scalar form."""
@@ -131,7 +131,7 @@ def _cross_dot(nx: float, ny: float, nz: float, ux: float, uy: float, uz: float,
 
 
 @nb.njit(cache=True)
-def _seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
+def seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
                      t: NDArray[np.float64]) -> bool:
     """True when the segment pierces the triangle's interior (grazing cases -> edges test)."""
     e0x, e0y, e0z = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
@@ -159,14 +159,14 @@ def _seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
 def _capsule_hits(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.float64],
                   r2: float) -> bool:
     """Segment ab within sqrt(r2) of triangle t (exact distance test)."""
-    if _pt_tri_d2(a, t) <= r2 or _pt_tri_d2(b, t) <= r2:
+    if pt_tri_d2(a, t) <= r2 or pt_tri_d2(b, t) <= r2:
         return True
     for k in range(3):
         u = (k + 1) % 3
-        if _seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
+        if seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
                        t[u, 0], t[u, 1], t[u, 2]) <= r2:
             return True
-    return _seg_crosses_tri(a, b, t)
+    return seg_crosses_tri(a, b, t)
 
 
 @nb.njit(cache=True)
@@ -186,7 +186,7 @@ def _sat_gap(u: NDArray[np.float64], m: NDArray[np.float64], d: NDArray[np.float
 
 
 @nb.njit(cache=True)
-def _swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[np.float64],
+def swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[np.float64],
                     t: NDArray[np.float64], tol: float) -> bool:
     """Box of half-extents h swept from a to b meets triangle t (separating axis test).
 
@@ -219,7 +219,7 @@ def _swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[n
 
 
 @nb.njit(cache=True)
-def _bin_ranges(lo: NDArray[np.float64], hi: NDArray[np.float64], origin: NDArray[np.float64],
+def bin_ranges(lo: NDArray[np.float64], hi: NDArray[np.float64], origin: NDArray[np.float64],
                 size: float, dims: NDArray[np.int64]) -> NDArray[np.int64]:
     out = np.empty((lo.shape[0], 6), np.int64)
     for i in range(lo.shape[0]):
@@ -232,7 +232,7 @@ def _bin_ranges(lo: NDArray[np.float64], hi: NDArray[np.float64], origin: NDArra
 
 
 @nb.njit(cache=True)
-def _fill_bins(ranges: NDArray[np.int64], dims: NDArray[np.int64]) -> tuple[
+def fill_bins(ranges: NDArray[np.int64], dims: NDArray[np.int64]) -> tuple[
         NDArray[np.int64], NDArray[np.int32]]:
     nbins = dims[0] * dims[1] * dims[2]
     count = np.zeros(nbins + 1, np.int64)
@@ -329,7 +329,7 @@ class TriangleBins:
                 box_lo = box_hi = np.zeros(3)
             origin = box_lo
             dims = np.maximum(np.ceil((box_hi - origin) / size).astype(np.int64), 1)
-            ranges = _bin_ranges(tlo[keep] - reach, thi[keep] + reach, origin, size, dims)
+            ranges = bin_ranges(tlo[keep] - reach, thi[keep] + reach, origin, size, dims)
             nbins = int(np.prod(dims.astype(np.float64)))
             need = int(4 * _bin_items(ranges) + 8 * (nbins + 1) + _TRI_BYTES * int(keep.sum()))
             if max_bytes is None or need <= max_bytes:
@@ -344,7 +344,7 @@ class TriangleBins:
         self.tri_hi = np.ascontiguousarray(thi[keep])
         self.origin = origin
         self.dims = dims
-        self.start, self.items = _fill_bins(ranges, self.dims)
+        self.start, self.items = fill_bins(ranges, self.dims)
         del ranges
         # Unit normals and plane offsets for the plane pre-rejects (zero for degenerate
         # triangles, which then never reject). Their rounding (~1e-16 relative) is far below
@@ -400,11 +400,11 @@ def _point_query(p: NDArray[np.float64], tris: NDArray[np.float64], tlo: NDArray
                 bd += g * g
             if bd >= best and bd > touch2:
                 continue
-            d2 = _pt_tri_d2(q, tris[t])
+            d2 = pt_tri_d2(q, tris[t])
             if d2 < best:
                 best = d2
             if d2 <= touch2:
-                if not box or _swept_box_hits(q, q, h, tris[t], tol):
+                if not box or swept_box_hits(q, q, h, tris[t], tol):
                     hit[i] = True
                     break
         dist[i] = math.sqrt(best)
@@ -506,7 +506,7 @@ def _segment_hits(a: NDArray[np.float64], b: NDArray[np.float64], tris: NDArray[
             if ex * ex + ey * ey + ez * ez > lim2 * lim2:
                 continue
             if box:
-                found = _swept_box_hits(pa, pb, h, tris[t], tol)
+                found = swept_box_hits(pa, pb, h, tris[t], tol)
             else:
                 found = _capsule_hits(pa, pb, tris[t], r2)
             if found:

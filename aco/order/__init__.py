@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from antpath.aco.errors import ParameterError
 from antpath.aco.exact import HELD_KARP_MAX, canonical, held_karp, order_length
-from antpath.aco.order.colony import _colony, _improve, _nearest, candidates
+from antpath.aco.order.colony import candidates, colony_round, improve_tour, nearest_fill
 
 __all__ = ["OrderOptions", "OrderResult", "find_order"]
 
@@ -154,7 +154,7 @@ def _start_tour(D: NDArray[np.float64], k: int, end: str, closed: bool) -> NDArr
     tail = k - 1 if end == "fixed" and not closed else -1
     sub = [i for i in range(k) if i != tail]
     t = np.empty(len(sub) + 1, np.int64)
-    _nearest(np.ascontiguousarray(D[np.ix_(sub, sub)], np.float64), 0, t)
+    nearest_fill(np.ascontiguousarray(D[np.ix_(sub, sub)], np.float64), 0, t)
     path = [sub[i] for i in t[:-1]]
     if tail >= 0:
         path.append(tail)
@@ -219,7 +219,7 @@ def find_order(D: NDArray[np.float64], *, rng: np.random.Generator, end: str = "
     eps = 1e-12 * scale * n
     cand = candidates(A, opt.candidates)
     best = _start_tour(D, k, end, closed)
-    start_len = _improve(A, cand, best, eps, True)
+    start_len = improve_tour(A, cand, best, eps, True)
     start_order = _extract(best, k, closed, sym)
     best_len = start_len
     real = start_len - offset
@@ -235,7 +235,7 @@ def find_order(D: NDArray[np.float64], *, rng: np.random.Generator, end: str = "
         if opt.seconds is not None and time.perf_counter() - t0 >= opt.seconds:
             stop = "seconds"
             break
-        cb, new_len = _colony(A, tau, etab, cand, cand, start, opt.ants, float(opt.q0),
+        cb, new_len = colony_round(A, tau, etab, cand, cand, start, opt.ants, float(opt.q0),
                               float(opt.xi), float(opt.rho), tau0, sym, eps, offset, rng,
                               best, best_len, colony_best)
         since = 0 if new_len < best_len else since + 1

@@ -13,7 +13,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.aco.order.local import _local_search, _prefix
+from antpath.aco.order.local import local_search_kernel, prefix_sums
 
 __all__ = ["candidates", "nearest_neighbour"]
 
@@ -43,7 +43,8 @@ def candidates(D: NDArray[np.float64], size: int) -> NDArray[np.int64]:
 
 
 @numba.njit(cache=True, nogil=True)
-def _nearest(D: NDArray[np.float64], start: int, t: NDArray[np.int64]) -> None:  # pragma: no cover
+def nearest_fill(D: NDArray[np.float64], start: int,
+                 t: NDArray[np.int64]) -> None:  # pragma: no cover
     n = D.shape[0]
     seen = np.zeros(n, np.bool_)
     t[0] = start
@@ -79,7 +80,7 @@ def nearest_neighbour(D: NDArray[np.float64], start: int = 0) -> NDArray[np.int6
     """
     n = D.shape[0]
     t = np.empty(n + 1, np.int64)
-    _nearest(np.ascontiguousarray(D, np.float64), int(start), t)
+    nearest_fill(np.ascontiguousarray(D, np.float64), int(start), t)
     return t[:n].copy()
 
 
@@ -144,7 +145,7 @@ def _construct(tau: NDArray[np.float64], etab: NDArray[np.float64], cand: NDArra
 
 
 @numba.njit(cache=True, nogil=True)
-def _colony(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray[np.float64],
+def colony_round(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray[np.float64],
             cand: NDArray[np.int64], lcand: NDArray[np.int64], start: int, ants: int,
             q0: float, xi: float, rho: float, tau0: float, sym: bool, eps: float,
             offset: float, rng: np.random.Generator, best: NDArray[np.int64], best_len: float,
@@ -166,7 +167,7 @@ def _colony(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray[np.f
     cb = np.inf
     for _a in range(ants):
         _construct(tau, etab, cand, start, q0, xi, tau0, sym, rng, t, seen, w)
-        length = _local_search(D, lcand, t, pos, F, B, queue, inq, buf, eps, True)
+        length = local_search_kernel(D, lcand, t, pos, F, B, queue, inq, buf, eps, True)
         if length < cb:
             cb = length
             colony_best[:] = t
@@ -186,7 +187,7 @@ def _colony(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray[np.f
 
 
 @numba.njit(cache=True, nogil=True)
-def _improve(D: NDArray[np.float64], lcand: NDArray[np.int64], t: NDArray[np.int64],
+def improve_tour(D: NDArray[np.float64], lcand: NDArray[np.int64], t: NDArray[np.int64],
              eps: float, or_opt: bool) -> float:  # pragma: no cover
     n = D.shape[0]
     pos = np.empty(n, np.int64)
@@ -195,6 +196,6 @@ def _improve(D: NDArray[np.float64], lcand: NDArray[np.int64], t: NDArray[np.int
     queue = np.empty(n, np.int64)
     inq = np.zeros(n, np.bool_)
     buf = np.empty(4, np.int64)
-    length = _local_search(D, lcand, t, pos, F, B, queue, inq, buf, eps, or_opt)
-    _prefix(D, t, pos, F, B)
+    length = local_search_kernel(D, lcand, t, pos, F, B, queue, inq, buf, eps, or_opt)
+    prefix_sums(D, t, pos, F, B)
     return length

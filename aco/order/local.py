@@ -19,7 +19,7 @@ __all__ = ["local_search"]
 
 
 @numba.njit(cache=True, nogil=True)
-def _prefix(D: NDArray[np.float64], t: NDArray[np.int64], pos: NDArray[np.int64],
+def prefix_sums(D: NDArray[np.float64], t: NDArray[np.int64], pos: NDArray[np.int64],
             F: NDArray[np.float64], B: NDArray[np.float64]) -> None:  # pragma: no cover
     n = t.size - 1
     F[0] = 0.0
@@ -93,7 +93,7 @@ def _try_two_opt(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.
                 for v in (t[i], t[i + 1], t[j], t[j + 1]):
                     _push(queue, inq, state, v)
                 _reverse(t, i + 1, j)
-                _prefix(D, t, pos, F, B)
+                prefix_sums(D, t, pos, F, B)
                 return True
     return False
 
@@ -155,13 +155,13 @@ def _try_or_opt(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.i
                             for y in (pr, nx, f, lst, u, v):
                                 _push(queue, inq, state, y)
                             _move_segment(t, buf, s, L, q, rev)
-                            _prefix(D, t, pos, F, B)
+                            prefix_sums(D, t, pos, F, B)
                             return True
     return False
 
 
 @numba.njit(cache=True, nogil=True)
-def _local_search(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.int64],
+def local_search_kernel(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.int64],
                   pos: NDArray[np.int64], F: NDArray[np.float64], B: NDArray[np.float64],
                   queue: NDArray[np.int64], inq: NDArray[np.bool_], buf: NDArray[np.int64],
                   eps: float, or_opt: bool) -> float:  # pragma: no cover
@@ -171,7 +171,7 @@ def _local_search(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np
     inq[:] = False
     for i in range(n):
         _push(queue, inq, state, t[i])
-    _prefix(D, t, pos, F, B)
+    prefix_sums(D, t, pos, F, B)
     if n < 4:
         return F[n]
     while state[1] > 0:
@@ -214,7 +214,7 @@ def local_search(D: NDArray[np.float64], tour: NDArray[np.integer], cand: NDArra
     t[:n] = np.asarray(tour, np.int64)
     t[n] = t[0]
     ws = _workspace(n)
-    length = _local_search(D, cand, t, ws[0], ws[1], ws[2], ws[3], ws[4], ws[5],
+    length = local_search_kernel(D, cand, t, ws[0], ws[1], ws[2], ws[3], ws[4], ws[5],
                            _eps(D), or_opt)
     return t[:n].copy(), float(length)
 

@@ -32,12 +32,12 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry.collision.primitives import _prim_g
+from antpath.geometry.collision.primitives import prim_g
 from antpath.geometry.shapes import (
-    _pt_tri_d2,
-    _seg_crosses_tri,
-    _seg_seg_d2,
-    _swept_box_hits,
+    pt_tri_d2,
+    seg_crosses_tri,
+    seg_seg_d2,
+    swept_box_hits,
 )
 
 F64 = NDArray[np.float64]
@@ -96,23 +96,23 @@ def _tri_dist(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.floa
               box: bool, h: NDArray[np.float64], r: float) -> float:
     """Distance between the tool swept a -> b and triangle t (NaN parts skipped)."""
     if not box:
-        if _seg_crosses_tri(a, b, t):
+        if seg_crosses_tri(a, b, t):
             return 0.0
         best = math.inf
-        x = _pt_tri_d2(a, t)
+        x = pt_tri_d2(a, t)
         if x < best:
             best = x
-        x = _pt_tri_d2(b, t)
+        x = pt_tri_d2(b, t)
         if x < best:
             best = x
         for k in range(3):
             u = (k + 1) % 3
-            x = _seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
+            x = seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
                             t[u, 0], t[u, 1], t[u, 2])
             if x < best:
                 best = x
         return max(math.sqrt(best) - r, 0.0)
-    if _swept_box_hits(a, b, h, t, 0.0):
+    if swept_box_hits(a, b, h, t, 0.0):
         return 0.0
     d = b - a
     best2 = math.inf
@@ -126,7 +126,7 @@ def _tri_dist(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.floa
                     c[0] = a[0] + end * d[0] + sx * h[0]
                     c[1] = a[1] + end * d[1] + sy * h[1]
                     c[2] = a[2] + end * d[2] + sz * h[2]
-                    x = _pt_tri_d2(c, t)
+                    x = pt_tri_d2(c, t)
                     if x < best2:
                         best2 = x
                     # three box edges leaving this corner (towards +axis when s = -1)
@@ -143,14 +143,14 @@ def _tri_dist(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.floa
                             ez += 2 * h[2]
                         for k in range(3):
                             u = (k + 1) % 3
-                            x = _seg_seg_d2(c[0], c[1], c[2], ex, ey, ez, t[k, 0], t[k, 1],
+                            x = seg_seg_d2(c[0], c[1], c[2], ex, ey, ez, t[k, 0], t[k, 1],
                                             t[k, 2], t[u, 0], t[u, 1], t[u, 2])
                             if x < best2:
                                 best2 = x
                     if end == 0:
                         for k in range(3):
                             u = (k + 1) % 3
-                            x = _seg_seg_d2(c[0], c[1], c[2], c[0] + d[0], c[1] + d[1],
+                            x = seg_seg_d2(c[0], c[1], c[2], c[0] + d[0], c[1] + d[1],
                                             c[2] + d[2], t[k, 0], t[k, 1], t[k, 2], t[u, 0],
                                             t[u, 1], t[u, 2])
                             if x < best2:
@@ -254,7 +254,7 @@ def _prim_clear(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
     length = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
     def f(s: float) -> float:
-        return _prim_g(code, prm, a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2])
+        return prim_g(code, prm, a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2])
 
     lo, hi = 0.0, 1.0
     x1 = hi - _PHI * (hi - lo)
@@ -284,8 +284,8 @@ def primitive_clearance(code: int, prm: F64, a: F64, b: F64) -> float:
     Parameters
     ----------
     code : int
-        Primitive code of :func:`geometry.collision.primitives._prim_g` (an exact distance
-        function: :data:`~geometry.collision.primitives._CYL_BOXTOOL_EXACT`, not the lower
+        Primitive code of :func:`geometry.collision.primitives.prim_g` (an exact distance
+        function: :data:`~geometry.collision.primitives.CYL_BOXTOOL_EXACT`, not the lower
         bound, for a box tool against a cylinder).
     prm : (P,) float64
         Its parameters.

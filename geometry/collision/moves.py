@@ -49,7 +49,7 @@ class MarginBands:
 
 
 @nb.njit(cache=True)
-def _mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.float64],
+def mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.float64],
                lo: NDArray[np.float64], hi: NDArray[np.float64], rho: float,
                skip: NDArray[np.bool_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Margin (-1 where hit, else dist - rho) and the ray-test candidates.
@@ -69,7 +69,7 @@ def _mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.
 
 
 @nb.njit(cache=True)
-def _fold(out: NDArray[np.bool_], m: NDArray[np.float64], hit: NDArray[np.bool_],
+def fold(out: NDArray[np.bool_], m: NDArray[np.float64], hit: NDArray[np.bool_],
           q: NDArray[np.float64], band: float, cap: float) -> NDArray[np.int64]:
     """Fold one part in: ``out |= hit``, ``m = min(m, q)``; the band entries to keep.
 
@@ -114,7 +114,7 @@ def _csr_by_point(n: int, idx: NDArray[np.int64], part: NDArray[np.int64],
 
 
 @nb.njit(cache=True, parallel=True)
-def _banded_checks(src: NDArray[np.int64], dst: NDArray[np.int64], p: NDArray[np.float64],
+def banded_checks(src: NDArray[np.int64], dst: NDArray[np.int64], p: NDArray[np.float64],
                    tol2: float, floor: NDArray[np.float64], ptr: NDArray[np.int64],
                    part: NDArray[np.int64], val: NDArray[np.float64]) -> tuple[
         NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
@@ -163,8 +163,12 @@ def _banded_checks(src: NDArray[np.int64], dst: NDArray[np.int64], p: NDArray[np
 
 
 @nb.njit(cache=True, parallel=True)
-def _move_states(mov: NDArray[np.int32], free: NDArray[np.bool_], m: NDArray[np.float64],
+def move_states(mov: NDArray[np.int32], free: NDArray[np.bool_], m: NDArray[np.float64],
                  p: NDArray[np.float64], tol2: float) -> tuple[NDArray[np.uint8], float]:
+    """First pass over the move table: per move 0 (blocked), 1 (free) or 2 (to decide).
+
+    Returns the states ``(N, C) uint8`` and the longest move.
+    """
     n, width = mov.shape
     state = np.empty((n, width), np.uint8)
     longest = np.zeros(n)
@@ -188,7 +192,8 @@ def _move_states(mov: NDArray[np.int32], free: NDArray[np.bool_], m: NDArray[np.
 
 
 @nb.njit(cache=True)
-def _ambiguous(state: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+def ambiguous(state: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+    """The moves still to decide (state 2): their sources and columns, and the pair count."""
     n, width = state.shape
     count = 0
     pairs = 0
@@ -211,8 +216,9 @@ def _ambiguous(state: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.
 
 
 @nb.njit(cache=True)
-def _mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.int64],
+def mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.int64],
             col: NDArray[np.int64], ok: NDArray[np.bool_]) -> None:
+    """Write decided moves ``(src, col)`` (``ok``) and their reverse twins into ``state``."""
     width = mov.shape[1]
     for k in range(src.size):
         i = src[k]
@@ -226,7 +232,8 @@ def _mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.in
 
 
 @nb.njit(cache=True)
-def _resolve_rest(state: NDArray[np.uint8]) -> None:
+def resolve_rest(state: NDArray[np.uint8]) -> None:
+    """Moves never decided become not allowed (state 0)."""
     # a twin that was never mirrored (only if the table were not symmetric) stays not allowed
     n, width = state.shape
     for i in range(n):

@@ -19,40 +19,51 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.geometry import inside, shapes
-from antpath.geometry._threads import threads_for
-from antpath.geometry.collision.moves import _mesh_post
+from antpath.geometry.collision.moves import mesh_post
 from antpath.geometry.collision.primitives import (
-    _BALL,
-    _BALL_BOXTOOL,
-    _BOX,
-    _CYL,
-    _CYL_BOXTOOL,
-    _prim_hits,
-    _prim_margin,
+    BALL,
+    BALL_BOXTOOL,
+    BOX,
+    CYL,
+    CYL_BOXTOOL,
+    prim_hits,
+    prim_margin,
 )
 from antpath.geometry.scene import BoxObstacle, SphereObstacle
+from antpath.geometry.threads import threads_for
 
 F64 = NDArray[np.float64]
 B = NDArray[np.bool_]
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
-class _Part(Protocol):
+class Part(Protocol):
+    """One obstacle (or group) as the World asks it: margins, blocked points, hit segments."""
+
     cap: float  # a lower bound of the margin wherever the margin is not below it
-    def margin(self, p: F64) -> F64: ...
-    def blocked(self, p: F64) -> B: ...
-    def blocked_margin(self, p: F64, skip: B | None = None) -> tuple[B, F64]: ...
-    def hits(self, a: F64, b: F64, ma: F64 | None = None, mb: F64 | None = None) -> B: ...
+
+    def margin(self, p: F64) -> F64:
+        """Clearance of the tool at each point of ``p (M, 3)`` (<= 0: touching)."""
+
+    def blocked(self, p: F64) -> B:
+        """Whether the tool at each point touches the part (within the tolerance)."""
+
+    def blocked_margin(self, p: F64, skip: B | None = None) -> tuple[B, F64]:
+        """:meth:`blocked` and :meth:`margin` at once (``skip``: points known clear)."""
+
+    def hits(self, a: F64, b: F64, ma: F64 | None = None, mb: F64 | None = None) -> B:
+        """Whether the tool swept along each segment ``a[i] -> b[i]`` touches the part."""
 
 
-def _norm(x: F64) -> F64:
+def row_norms(x: F64) -> F64:
+    """Euclidean norm of each row of ``x (M, 3)``."""
     return np.sqrt(np.einsum("ij,ij->i", x, x))
 
 
 class _Convex:
     """A primitive whose margin g is exact, convex and 1-Lipschitz (g <= 0 iff touching).
 
-    ``code`` and ``prm`` select and parametrise the numba margin :func:`_prim_g`.
+    ``code`` and ``prm`` select and parametrise the numba margin :func:`prim_g`.
     """
 
     def __init__(self, code: int, prm: F64, tol: float) -> None:
@@ -63,7 +74,7 @@ class _Convex:
 
     def margin(self, p: F64) -> F64:
         with threads_for(10.0 * len(p)):
-            return _prim_margin(self.code, self.prm, np.ascontiguousarray(p, np.float64))
+            return prim_margin(self.code, self.prm, np.ascontiguousarray(p, np.float64))
 
     def blocked(self, p: F64) -> B:
         return self.margin(p) <= self.tol
@@ -77,27 +88,28 @@ class _Convex:
         # the bracket keeps a minimiser, and the Lipschitz bound over the final bracket
         # proves clearance.
         with threads_for(2000.0 * len(a)):
-            return _prim_hits(self.code, self.prm, np.ascontiguousarray(a, np.float64),
+            return prim_hits(self.code, self.prm, np.ascontiguousarray(a, np.float64),
                               np.ascontiguousarray(b, np.float64), self.tol)
 
 
 
 
-def _primitive(ob: Any, tool_kind: str, size: F64, tol: float) -> _Convex:
+def primitive(ob: Any, tool_kind: str, size: F64, tol: float) -> _Convex:
+    """The convex part of a box, sphere or cylinder obstacle for the given tool."""
     h = np.zeros(3) if tool_kind == "sphere" else np.asarray(size, np.float64)
     r = float(size[0]) if tool_kind == "sphere" else 0.0
     if isinstance(ob, BoxObstacle):
         lo, hi = (ob.min, ob.max) if tool_kind == "sphere" else (ob.min - h, ob.max + h)
-        return _Convex(_BOX, np.concatenate([lo, hi, [r]]), tol)
+        return _Convex(BOX, np.concatenate([lo, hi, [r]]), tol)
     if isinstance(ob, SphereObstacle):
-        code = _BALL if tool_kind == "sphere" else _BALL_BOXTOOL
+        code = BALL if tool_kind == "sphere" else BALL_BOXTOOL
         return _Convex(code, np.concatenate([ob.center, [ob.radius, r, 0.0, 0.0], h]), tol)
-    code = _CYL if tool_kind == "sphere" else _CYL_BOXTOOL
+    code = CYL if tool_kind == "sphere" else CYL_BOXTOOL
     return _Convex(code, np.concatenate([ob.center, [ob.radius, ob.height, r, _AXIS[ob.axis]],
                                          h]), tol)
 
 
-class _Markers:
+class Markers:
     """The paper's point obstacles: the tool may not touch these centre points."""
 
     def __init__(self, centres: F64, tool_kind: str, size: F64, tol: float) -> None:
@@ -112,13 +124,16 @@ class _Markers:
         self.tol = tol
 
     def margin(self, p: F64) -> F64:
+        """See :class:`Part`."""
         d, _ = self.tree.query(p)
         return np.asarray(d, np.float64) - self.rho
 
     def blocked(self, p: F64) -> B:
+        """See :class:`Part`."""
         return self.blocked_margin(p)[0]
 
     def blocked_margin(self, p: F64, skip: B | None = None) -> tuple[B, F64]:
+        """See :class:`Part`."""
         m = self.margin(p)
         out = m <= self.tol
         if self.box and out.any():
@@ -127,10 +142,11 @@ class _Markers:
         return out, m
 
     def hits(self, a: F64, b: F64, ma: F64 | None = None, mb: F64 | None = None) -> B:
+        """See :class:`Part`."""
         # Strategy: candidate markers within reach of the segment via one ball query around
         # each midpoint, flattened, then an exact segment test per (segment, marker) pair.
         mid = (a + b) / 2
-        rad = _norm(b - a) / 2 + self.rho + 2 * self.tol
+        rad = row_norms(b - a) / 2 + self.rho + 2 * self.tol
         lists = self.tree.query_ball_point(mid, rad)
         counts = np.fromiter((len(x) for x in lists), np.int64, len(lists))
         out = np.zeros(len(a), bool)
@@ -155,12 +171,12 @@ class _Markers:
         else:
             dd = np.einsum("ij,ij->i", d, d)
             t = np.clip(np.einsum("ij,ij->i", c - pa, d) / np.where(dd > 0, dd, 1.0), 0, 1)
-            touch = _norm(pa + t[:, None] * d - c) <= self.rho + self.tol
+            touch = row_norms(pa + t[:, None] * d - c) <= self.rho + self.tol
         np.logical_or.at(out, seg, touch)
         return out
 
 
-class _Mesh:
+class MeshPart:
     """A triangle mesh (with its holes capped): exact kernels over binned triangles.
 
     ``shell`` labels each triangle's closed shell (inside = inside any shell); the bins
@@ -210,29 +226,33 @@ class _Mesh:
                                   tol=self.tol)
 
     def margin(self, p: F64) -> F64:
+        """See :class:`Part`."""
         hit, dist = self._query(p)
         return np.where(hit, -1.0, dist - self.rho)
 
     def blocked(self, p: F64) -> B:
+        """See :class:`Part`."""
         return self.blocked_margin(p)[0]
 
     def blocked_margin(self, p: F64, skip: B | None = None) -> tuple[B, F64]:
+        """See :class:`Part`."""
         hit, dist = self._query(p)
         if skip is None:
             skip = np.zeros(len(p), bool)
-        margin, inbox = _mesh_post(p, hit, dist, self.lo, self.hi, self.rho, skip)
+        margin, inbox = mesh_post(p, hit, dist, self.lo, self.hi, self.rho, skip)
         cand = np.flatnonzero(inbox)
         if cand.size:
             hit[cand] = self.inside(p[cand])
         return hit, margin
 
     def hits(self, a: F64, b: F64, ma: F64 | None = None, mb: F64 | None = None) -> B:
+        """See :class:`Part`."""
         # Strategy: cut segments into pieces no longer than `step` (so one bin lists every
         # triangle a piece can touch), prove most pieces clear by the Lipschitz bound on the
         # piece ends, run the exact kernel on the rest, and OR the pieces per segment.
         # `ma`, `mb` (this part's margins at a and b, when known) spare the queries for
         # segments that are a single piece.
-        length = _norm(b - a)
+        length = row_norms(b - a)
         n = np.maximum(np.ceil(length / self.step).astype(np.int64), 1)
         if ma is not None and mb is not None and n.max() == 1:
             amb = ~((ma > 0) & (mb > 0) & (ma + mb > length + 2 * self.tol))
@@ -260,3 +280,8 @@ class _Mesh:
             out[np.unique(seg[idx[hit]])] = True
         return out
 
+
+
+# The old private name, still imported by geometry/robot/collision.py (edited elsewhere at
+# the time of the rename): to go once that module imports ``primitive``.
+_primitive = primitive

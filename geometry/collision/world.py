@@ -38,20 +38,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.geometry import inside, shapes
-from antpath.geometry._threads import threads_for
 from antpath.geometry.collision import certify as _certify
 from antpath.geometry.collision.certify import Certificate
 from antpath.geometry.collision.moves import (
     MarginBands,
-    _ambiguous,
-    _banded_checks,
-    _fold,
-    _mirror,
-    _move_states,
-    _resolve_rest,
+    ambiguous,
+    banded_checks,
+    fold,
+    mirror,
+    move_states,
+    resolve_rest,
 )
-from antpath.geometry.collision.parts import _Markers, _Mesh, _norm, _Part, _primitive
-from antpath.geometry.collision.primitives import _CYL_BOXTOOL, _CYL_BOXTOOL_EXACT
+from antpath.geometry.collision.parts import Markers, MeshPart, Part, primitive, row_norms
+from antpath.geometry.collision.primitives import CYL_BOXTOOL, CYL_BOXTOOL_EXACT
 from antpath.geometry.errors import MeshError
 from antpath.geometry.lattice import point_coordinates
 from antpath.geometry.scene import (
@@ -62,6 +61,7 @@ from antpath.geometry.scene import (
     Scene,
     SphereObstacle,
 )
+from antpath.geometry.threads import threads_for
 
 __all__ = ["Certificate", "World"]
 
@@ -114,8 +114,8 @@ class World:
         step = float(np.sqrt(3.0) * scene.pitch.max() * 1.001)
         kind, size = self.tool.kind, np.asarray(self.tool.size, np.float64)
         real_size = np.asarray(self.real_tool.size, np.float64)
-        self.parts: list[_Part] = []
-        self._meshes: list[_Mesh] = []
+        self.parts: list[Part] = []
+        self._meshes: list[MeshPart] = []
         marker_idx: list[NDArray[np.int64]] = []
         budget = MAX_BIN_BYTES if max_bin_bytes is None else int(max_bin_bytes)
         self.mesh_stats: list[dict[str, Any]] = []
@@ -127,7 +127,7 @@ class World:
                 f = np.asarray(ob.mesh.faces, np.int64)
                 tris, shell, caps, bad_caps, oriented = inside.capped_shells(v, f)
                 try:
-                    mesh = _Mesh(tris, kind, size, self.tol, step, shell=shell,
+                    mesh = MeshPart(tris, kind, size, self.tol, step, shell=shell,
                                  oriented=oriented,
                                  lo=scene.workspace_min, hi=scene.workspace_max,
                                  max_bytes=budget)
@@ -147,10 +147,10 @@ class World:
             elif isinstance(ob, PointObstacle):
                 marker_idx.append(ob.indices)
             elif isinstance(ob, BoxObstacle | SphereObstacle | CylinderObstacle):
-                prim = _primitive(ob, kind, size, self.tol)
+                prim = primitive(ob, kind, size, self.tol)
                 self.parts.append(prim)
-                exact = _primitive(ob, kind, real_size, self.tol)
-                code = _CYL_BOXTOOL_EXACT if exact.code == _CYL_BOXTOOL else exact.code
+                exact = primitive(ob, kind, real_size, self.tol)
+                code = CYL_BOXTOOL_EXACT if exact.code == CYL_BOXTOOL else exact.code
                 self._exact_prims.append((code, exact.prm))
         self.markers = np.zeros((0, 3))
         if marker_idx:
@@ -158,7 +158,7 @@ class World:
             centres = point_coordinates(scene.workspace_min, scene.workspace_max,
                                         scene.cells)[idx]
             self.markers = centres
-            self.parts.append(_Markers(centres, kind, size, self.tol))
+            self.parts.append(Markers(centres, kind, size, self.tol))
         self._fcl: list[Any] | None = None  # FCL objects, built by certify
 
     # ------------------------------------------------------------------ fast queries
@@ -238,7 +238,7 @@ class World:
             hit, q = part.blocked_margin(p, out)
             # a point this part blocks never starts a checked move; margins above
             # min(cap, band) are left out (MarginBands.floor stands for them)
-            k = _fold(out, m, hit, q, band, part.cap)
+            k = fold(out, m, hit, q, band, part.cap)
             if band > 0:
                 near.append(k)
                 vals.append(q[k])
@@ -282,8 +282,8 @@ class World:
         # its twin); only those reach the exact tests, once per undirected pair, and the
         # verdict is written to both entries by scanning the twin's row.
         with threads_for(3.0 * mov.size):
-            state, longest = _move_states(mov, free, margin, points, 2.0 * self.tol)
-        src, col, pairs = _ambiguous(state)
+            state, longest = move_states(mov, free, margin, points, 2.0 * self.tol)
+        src, col, pairs = ambiguous(state)
         if src.size:
             dst = mov[src, col].astype(np.int64) - 1
             # the banded path treats a part missing at both ends as passing its own test:
@@ -294,8 +294,8 @@ class World:
                 ok = self._edges_banded(points, src, dst, bands)
             else:
                 ok = self._edges_between(points, src, dst, margin[src], margin[dst])
-            _mirror(state, mov, src, col, ok)
-        _resolve_rest(state)
+            mirror(state, mov, src, col, ok)
+        resolve_rest(state)
         return state.view(np.bool_), int(pairs), int(src.size)
 
     def _edges_banded(self, points: F64, src: NDArray[np.int64], dst: NDArray[np.int64],
@@ -308,7 +308,7 @@ class World:
         part.
         """
         with threads_for(100.0 * src.size):
-            seg, part, qa, qb = _banded_checks(src, dst, points, 2.0 * self.tol, bands.floor,
+            seg, part, qa, qb = banded_checks(src, dst, points, 2.0 * self.tol, bands.floor,
                                                bands.ptr, bands.part, bands.val)
         free = np.ones(len(src), bool)
         if seg.size == 0:
@@ -331,7 +331,7 @@ class World:
         Each part's margins are evaluated once per distinct point instead of once per end.
         """
         a, b = points[src], points[dst]
-        length = _norm(b - a)
+        length = row_norms(b - a)
         free = ~((ms > 0) & (md > 0) & (ms + md > length + 2 * self.tol))
         idx = np.flatnonzero(free)
         free[:] = True
@@ -352,7 +352,7 @@ class World:
         return free
 
     def _edges(self, a: F64, b: F64, ma: F64, mb: F64, free: B) -> B:
-        length = _norm(b - a)
+        length = row_norms(b - a)
         # Strategy: one vectorised Lipschitz test with the combined margin settles most
         # segments; each part then runs its exact test only where its own bound fails.
         amb = free & ~((ma > 0) & (mb > 0) & (ma + mb > length + 2 * self.tol))

@@ -73,14 +73,14 @@ LOG_LEVELS = {"unknown": 0, "debug": 1, "info": 2, "warning": 3, "warn": 3, "err
 # ----------------------------------------------------------------------------- JSON
 
 
-def _clean(obj: Any) -> Any:
+def clean_json(obj: Any) -> Any:
     """JSON-ready copy: numpy scalars/arrays to Python, non-finite floats to ``None``."""
     if isinstance(obj, Mapping):
-        return {str(k): _clean(v) for k, v in obj.items()}
+        return {str(k): clean_json(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
+        return [clean_json(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
+        return clean_json(obj.tolist())
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -93,7 +93,7 @@ def _clean(obj: Any) -> Any:
 
 def json_bytes(obj: Any) -> bytes:
     """Compact JSON, never NaN or Infinity (those become ``null``)."""
-    return json.dumps(_clean(obj), allow_nan=False, separators=(",", ":")).encode("utf-8")
+    return json.dumps(clean_json(obj), allow_nan=False, separators=(",", ":")).encode("utf-8")
 
 
 def _num(x: Any) -> float | None:
@@ -208,7 +208,7 @@ def _entity(ns: int, eid: str, **prims: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def _kv(**items: Any) -> list[dict[str, str]]:
-    return [{"key": k, "value": v if isinstance(v, str) else json.dumps(_clean(v))}
+    return [{"key": k, "value": v if isinstance(v, str) else json.dumps(clean_json(v))}
             for k, v in items.items()]
 
 
@@ -342,7 +342,7 @@ def _centres(grid: Any, idx: np.ndarray) -> np.ndarray:
     return np.stack([xs[idx % nx], ys[idx // (nx * nz)], zs[(idx // nx) % nz]], axis=1)
 
 
-def _strided(cells: Any, stride: int) -> Any:
+def strided(cells: Any, stride: int) -> Any:
     """Point indices of the cells whose indices are multiples of ``stride`` (point order)."""
     nx, ny, nz = (int(c) for c in cells)
     if stride == 1:
@@ -540,7 +540,7 @@ class PlanRecorder(Observer):
         # Huge grids: every stride-th cell along each axis only (docs/mcap.md), so that a
         # cloud holds at most GRID_CLOUD_MAX points.
         stride = grid_stride(g.cells)
-        idx = _strided(g.cells, stride)
+        idx = strided(g.cells, stride)
         free = g.obs[idx] == 1
         p = g.points if stride == 1 else _centres(g, idx)
         blocked = ~free

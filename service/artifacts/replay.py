@@ -421,7 +421,7 @@ def strip_timings(obj: Any) -> Any:
 
 def compare_results(recorded: Any, replayed: Any, *, limit: int = 10) -> list[str]:
     """Differences between two result documents, timing fields ignored (dotted paths)."""
-    from antpath.service.artifacts.recording import _clean
+    from antpath.service.artifacts.recording import clean_json
 
     diffs: list[str] = []
 
@@ -445,8 +445,8 @@ def compare_results(recorded: Any, replayed: Any, *, limit: int = 10) -> list[st
         elif a != b or isinstance(a, bool) != isinstance(b, bool):
             diffs.append(f"{path.rstrip('.')}: recorded {_short(a)}, re-run {_short(b)}")
 
-    walk(strip_timings(_clean(recorded)),
-         strip_timings(_clean(json.loads(json.dumps(_clean(replayed))))), "")
+    walk(strip_timings(clean_json(recorded)),
+         strip_timings(clean_json(json.loads(json.dumps(clean_json(replayed))))), "")
     return diffs
 
 

@@ -12,7 +12,7 @@ from antpath.geometry.budget import check_budget, grid_memory, parse_bytes
 from antpath.geometry.errors import GridLimitError
 from antpath.geometry.grid import build_grid, load_npz, save_npz, write_pre_txt
 from antpath.geometry.scene import parse_scene
-from antpath.service.artifacts.recording import _strided, grid_stride
+from antpath.service.artifacts.recording import grid_stride, strided
 
 FIELDS = ("points", "obs", "mov", "allowed", "S")
 
@@ -109,7 +109,7 @@ def test_parse_bytes_rejects(text):
 
 def test_recorded_clouds_are_subsampled_past_the_bound():
     assert grid_stride((200, 200, 200)) == 1 and grid_stride((512, 512, 512)) == 3
-    idx = _strided((5, 4, 3), 2)
+    idx = strided((5, 4, 3), 2)
     cx, cz, cy = idx % 5, (idx // 5) % 3, idx // 15
     assert idx.size == 3 * 2 * 2 and not (cx % 2).any() and not (cy % 2).any()
     assert not (cz % 2).any() and np.all(np.diff(idx) > 0)

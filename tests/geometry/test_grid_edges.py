@@ -34,7 +34,7 @@ def _reference_move_table(cells, connectivity):
                 add(cx + dx, cy + dy, np.full(n, level), cz != level)
     else:
         add(cx, cy, cz, every)
-        for dx, dy, dz in lattice._offsets(connectivity):
+        for dx, dy, dz in lattice.offsets(connectivity):
             add(cx + dx, cy + dy, cz + dz, every)
     table = np.stack(cols, axis=1)
     order = np.argsort(~np.stack(valid, axis=1), axis=1, kind="stable")
@@ -181,7 +181,7 @@ def _reference_hits(g, a, b, tol):
 
 @pytest.mark.parametrize("tool,size", [("sphere", [0.1]), ("box", [0.1, 0.2, 0.05])])
 def test_numba_primitives_match_numpy_reference(tool, size):
-    from antpath.geometry.collision.parts import _primitive
+    from antpath.geometry.collision.parts import primitive
     from antpath.geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
     size = np.asarray(size, np.float64)
     obs = [BoxObstacle(np.array([0.1, 0.2, -0.3]), np.array([0.9, 0.5, 0.4])),
@@ -189,7 +189,7 @@ def test_numba_primitives_match_numpy_reference(tool, size):
     obs += [CylinderObstacle(np.array([0.1, 0.0, 0.2]), 0.3, 0.8, ax) for ax in "xyz"]
     rng = np.random.default_rng(7)
     for ob in obs:
-        fast, ref = _primitive(ob, tool, size, 1e-9), _reference_g(ob, tool, size)
+        fast, ref = primitive(ob, tool, size, 1e-9), _reference_g(ob, tool, size)
         p = rng.uniform(-1.5, 1.5, (5000, 3))
         assert np.allclose(fast.margin(p), ref(p), rtol=0, atol=1e-14)
         a = rng.uniform(-1.5, 1.5, (5000, 3))

@@ -358,7 +358,7 @@ def test_huge_grid_clouds_are_subsampled(scene, grid, monkeypatch):
     assert meta["grid_stride"] == str(stride)
     [saf] = c.topic("/grid/safety")
     arr = np.frombuffer(base64.b64decode(saf["data"]), "<f4").reshape(-1, 5)
-    idx = rec_mod._strided(grid.cells, stride)
+    idx = rec_mod.strided(grid.cells, stride)
     assert arr.shape[0] == idx.size <= 20
     assert np.array_equal(arr[:, :3], grid.points[idx].astype("<f4"))
     assert np.array_equal(arr[:, 3], grid.S[idx].astype("<f4"))
