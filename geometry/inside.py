@@ -297,7 +297,7 @@ class _AxisBins:
                                + 1, 1)
         z0 = np.zeros((len(tlo), 1))
         ranges = bin_ranges(np.hstack([tlo, z0]), np.hstack([thi, z0]),
-                             np.append(self.origin, 0.0), size, np.append(self.dims, 1))
+                            np.append(self.origin, 0.0), size, np.append(self.dims, 1))
         start, items = fill_bins(ranges, np.append(self.dims, 1))
         self.start = start
         self.items = self.index[items] if len(items) else items

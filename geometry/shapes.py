@@ -86,8 +86,8 @@ def _clamp01(x: float) -> float:
 
 @nb.njit(cache=True)
 def seg_seg_d2(p1x: float, p1y: float, p1z: float, q1x: float, q1y: float, q1z: float,
-                p2x: float, p2y: float, p2z: float, q2x: float, q2y: float,
-                q2z: float) -> float:
+               p2x: float, p2y: float, p2z: float, q2x: float, q2y: float,
+               q2z: float) -> float:
     """Squared distance between segments p1q1 and p2q2 (Ericson 5.1.9), scalar form."""
     d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
     d2x, d2y, d2z = q2x - p2x, q2y - p2y, q2z - p2z
@@ -132,7 +132,7 @@ def _cross_dot(nx: float, ny: float, nz: float, ux: float, uy: float, uz: float,
 
 @nb.njit(cache=True)
 def seg_crosses_tri(a: NDArray[np.float64], b: NDArray[np.float64],
-                     t: NDArray[np.float64]) -> bool:
+                    t: NDArray[np.float64]) -> bool:
     """True when the segment pierces the triangle's interior (grazing cases -> edges test)."""
     e0x, e0y, e0z = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
     e2x, e2y, e2z = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
@@ -164,7 +164,7 @@ def _capsule_hits(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.
     for k in range(3):
         u = (k + 1) % 3
         if seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
-                       t[u, 0], t[u, 1], t[u, 2]) <= r2:
+                      t[u, 0], t[u, 1], t[u, 2]) <= r2:
             return True
     return seg_crosses_tri(a, b, t)
 
@@ -187,7 +187,7 @@ def _sat_gap(u: NDArray[np.float64], m: NDArray[np.float64], d: NDArray[np.float
 
 @nb.njit(cache=True)
 def swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[np.float64],
-                    t: NDArray[np.float64], tol: float) -> bool:
+                   t: NDArray[np.float64], tol: float) -> bool:
     """Box of half-extents h swept from a to b meets triangle t (separating axis test).
 
     The swept box is the zonotope ``box + segment``; its face normals are the coordinate axes
@@ -220,7 +220,7 @@ def swept_box_hits(a: NDArray[np.float64], b: NDArray[np.float64], h: NDArray[np
 
 @nb.njit(cache=True)
 def bin_ranges(lo: NDArray[np.float64], hi: NDArray[np.float64], origin: NDArray[np.float64],
-                size: float, dims: NDArray[np.int64]) -> NDArray[np.int64]:
+               size: float, dims: NDArray[np.int64]) -> NDArray[np.int64]:
     out = np.empty((lo.shape[0], 6), np.int64)
     for i in range(lo.shape[0]):
         for k in range(3):

@@ -236,8 +236,8 @@ def find_order(D: NDArray[np.float64], *, rng: np.random.Generator, end: str = "
             stop = "seconds"
             break
         cb, new_len = colony_round(A, tau, etab, cand, cand, start, opt.ants, float(opt.q0),
-                              float(opt.xi), float(opt.rho), tau0, sym, eps, offset, rng,
-                              best, best_len, colony_best)
+                                   float(opt.xi), float(opt.rho), tau0, sym, eps, offset, rng,
+                                   best, best_len, colony_best)
         since = 0 if new_len < best_len else since + 1
         best_len = new_len
         history.append(cb - offset)

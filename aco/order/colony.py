@@ -146,10 +146,10 @@ def _construct(tau: NDArray[np.float64], etab: NDArray[np.float64], cand: NDArra
 
 @numba.njit(cache=True, nogil=True)
 def colony_round(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray[np.float64],
-            cand: NDArray[np.int64], lcand: NDArray[np.int64], start: int, ants: int,
-            q0: float, xi: float, rho: float, tau0: float, sym: bool, eps: float,
-            offset: float, rng: np.random.Generator, best: NDArray[np.int64], best_len: float,
-            colony_best: NDArray[np.int64]) -> tuple[float, float]:  # pragma: no cover
+                 cand: NDArray[np.int64], lcand: NDArray[np.int64], start: int, ants: int,
+                 q0: float, xi: float, rho: float, tau0: float, sym: bool, eps: float,
+                 offset: float, rng: np.random.Generator, best: NDArray[np.int64], best_len: float,
+                 colony_best: NDArray[np.int64]) -> tuple[float, float]:  # pragma: no cover
     """One colony: ``ants`` tours, each locally optimised; then the global update.
 
     Returns (colony-best length, best-so-far length); ``best`` is updated in place.
@@ -188,7 +188,7 @@ def colony_round(D: NDArray[np.float64], tau: NDArray[np.float64], etab: NDArray
 
 @numba.njit(cache=True, nogil=True)
 def improve_tour(D: NDArray[np.float64], lcand: NDArray[np.int64], t: NDArray[np.int64],
-             eps: float, or_opt: bool) -> float:  # pragma: no cover
+                 eps: float, or_opt: bool) -> float:  # pragma: no cover
     n = D.shape[0]
     pos = np.empty(n, np.int64)
     F = np.empty(n + 1)

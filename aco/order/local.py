@@ -20,7 +20,7 @@ __all__ = ["local_search"]
 
 @numba.njit(cache=True, nogil=True)
 def prefix_sums(D: NDArray[np.float64], t: NDArray[np.int64], pos: NDArray[np.int64],
-            F: NDArray[np.float64], B: NDArray[np.float64]) -> None:  # pragma: no cover
+                F: NDArray[np.float64], B: NDArray[np.float64]) -> None:  # pragma: no cover
     n = t.size - 1
     F[0] = 0.0
     B[0] = 0.0
@@ -162,9 +162,9 @@ def _try_or_opt(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.i
 
 @numba.njit(cache=True, nogil=True)
 def local_search_kernel(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.int64],
-                  pos: NDArray[np.int64], F: NDArray[np.float64], B: NDArray[np.float64],
-                  queue: NDArray[np.int64], inq: NDArray[np.bool_], buf: NDArray[np.int64],
-                  eps: float, or_opt: bool) -> float:  # pragma: no cover
+                        pos: NDArray[np.int64], F: NDArray[np.float64], B: NDArray[np.float64],
+                        queue: NDArray[np.int64], inq: NDArray[np.bool_], buf: NDArray[np.int64],
+                        eps: float, or_opt: bool) -> float:  # pragma: no cover
     """2-opt (+ Or-opt) to a local optimum in place; return the tour's length."""
     n = t.size - 1
     state = np.zeros(2, np.int64)
@@ -215,7 +215,7 @@ def local_search(D: NDArray[np.float64], tour: NDArray[np.integer], cand: NDArra
     t[n] = t[0]
     ws = _workspace(n)
     length = local_search_kernel(D, cand, t, ws[0], ws[1], ws[2], ws[3], ws[4], ws[5],
-                           _eps(D), or_opt)
+                                 _eps(D), or_opt)
     return t[:n].copy(), float(length)
 
 

@@ -108,7 +108,7 @@ def _tri_dist(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.floa
         for k in range(3):
             u = (k + 1) % 3
             x = seg_seg_d2(a[0], a[1], a[2], b[0], b[1], b[2], t[k, 0], t[k, 1], t[k, 2],
-                            t[u, 0], t[u, 1], t[u, 2])
+                           t[u, 0], t[u, 1], t[u, 2])
             if x < best:
                 best = x
         return max(math.sqrt(best) - r, 0.0)
@@ -144,15 +144,15 @@ def _tri_dist(a: NDArray[np.float64], b: NDArray[np.float64], t: NDArray[np.floa
                         for k in range(3):
                             u = (k + 1) % 3
                             x = seg_seg_d2(c[0], c[1], c[2], ex, ey, ez, t[k, 0], t[k, 1],
-                                            t[k, 2], t[u, 0], t[u, 1], t[u, 2])
+                                           t[k, 2], t[u, 0], t[u, 1], t[u, 2])
                             if x < best2:
                                 best2 = x
                     if end == 0:
                         for k in range(3):
                             u = (k + 1) % 3
                             x = seg_seg_d2(c[0], c[1], c[2], c[0] + d[0], c[1] + d[1],
-                                            c[2] + d[2], t[k, 0], t[k, 1], t[k, 2], t[u, 0],
-                                            t[u, 1], t[u, 2])
+                                           c[2] + d[2], t[k, 0], t[k, 1], t[k, 2], t[u, 0],
+                                           t[u, 1], t[u, 2])
                             if x < best2:
                                 best2 = x
     best = math.sqrt(best2)

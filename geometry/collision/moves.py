@@ -50,8 +50,8 @@ class MarginBands:
 
 @nb.njit(cache=True)
 def mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.float64],
-               lo: NDArray[np.float64], hi: NDArray[np.float64], rho: float,
-               skip: NDArray[np.bool_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+              lo: NDArray[np.float64], hi: NDArray[np.float64], rho: float,
+              skip: NDArray[np.bool_]) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Margin (-1 where hit, else dist - rho) and the ray-test candidates.
 
     Candidates are the points not hit, not skipped and inside the mesh's bounding box.
@@ -70,7 +70,7 @@ def mesh_post(p: NDArray[np.float64], hit: NDArray[np.bool_], dist: NDArray[np.f
 
 @nb.njit(cache=True)
 def fold(out: NDArray[np.bool_], m: NDArray[np.float64], hit: NDArray[np.bool_],
-          q: NDArray[np.float64], band: float, cap: float) -> NDArray[np.int64]:
+         q: NDArray[np.float64], band: float, cap: float) -> NDArray[np.int64]:
     """Fold one part in: ``out |= hit``, ``m = min(m, q)``; the band entries to keep.
 
     Returns the points with ``q <= band``, ``q < cap`` and not hit (none when band is 0).
@@ -115,8 +115,8 @@ def _csr_by_point(n: int, idx: NDArray[np.int64], part: NDArray[np.int64],
 
 @nb.njit(cache=True, parallel=True)
 def banded_checks(src: NDArray[np.int64], dst: NDArray[np.int64], p: NDArray[np.float64],
-                   tol2: float, floor: NDArray[np.float64], ptr: NDArray[np.int64],
-                   part: NDArray[np.int64], val: NDArray[np.float64]) -> tuple[
+                  tol2: float, floor: NDArray[np.float64], ptr: NDArray[np.int64],
+                  part: NDArray[np.int64], val: NDArray[np.float64]) -> tuple[
         NDArray[np.int64], NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
     """(segment, part, margin at a, margin at b) of every part whose own test fails."""
     m = src.size
@@ -164,7 +164,7 @@ def banded_checks(src: NDArray[np.int64], dst: NDArray[np.int64], p: NDArray[np.
 
 @nb.njit(cache=True, parallel=True)
 def move_states(mov: NDArray[np.int32], free: NDArray[np.bool_], m: NDArray[np.float64],
-                 p: NDArray[np.float64], tol2: float) -> tuple[NDArray[np.uint8], float]:
+                p: NDArray[np.float64], tol2: float) -> tuple[NDArray[np.uint8], float]:
     """First pass over the move table: per move 0 (blocked), 1 (free) or 2 (to decide).
 
     Returns the states ``(N, C) uint8`` and the longest move.
@@ -217,7 +217,7 @@ def ambiguous(state: NDArray[np.uint8]) -> tuple[NDArray[np.int64], NDArray[np.i
 
 @nb.njit(cache=True)
 def mirror(state: NDArray[np.uint8], mov: NDArray[np.int32], src: NDArray[np.int64],
-            col: NDArray[np.int64], ok: NDArray[np.bool_]) -> None:
+           col: NDArray[np.int64], ok: NDArray[np.bool_]) -> None:
     """Write decided moves ``(src, col)`` (``ok``) and their reverse twins into ``state``."""
     width = mov.shape[1]
     for k in range(src.size):

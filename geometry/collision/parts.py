@@ -89,7 +89,7 @@ class _Convex:
         # proves clearance.
         with threads_for(2000.0 * len(a)):
             return prim_hits(self.code, self.prm, np.ascontiguousarray(a, np.float64),
-                              np.ascontiguousarray(b, np.float64), self.tol)
+                             np.ascontiguousarray(b, np.float64), self.tol)
 
 
 

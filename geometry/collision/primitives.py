@@ -78,7 +78,7 @@ def _prim_at(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
 
 @nb.njit(cache=True, parallel=True)
 def prim_hits(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
-               b: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
+              b: NDArray[np.float64], tol: float) -> NDArray[np.bool_]:
     """Whether each segment ``a[i] -> b[i]`` comes within ``tol`` of the primitive."""
     m = a.shape[0]
     out = np.empty(m, np.bool_)

@@ -128,9 +128,9 @@ class World:
                 tris, shell, caps, bad_caps, oriented = inside.capped_shells(v, f)
                 try:
                     mesh = MeshPart(tris, kind, size, self.tol, step, shell=shell,
-                                 oriented=oriented,
-                                 lo=scene.workspace_min, hi=scene.workspace_max,
-                                 max_bytes=budget)
+                                    oriented=oriented,
+                                    lo=scene.workspace_min, hi=scene.workspace_max,
+                                    max_bytes=budget)
                 except shapes.BinsTooLarge as exc:
                     raise _bins_error(ob, i, exc) from None
                 budget -= mesh.nbytes
@@ -309,7 +309,7 @@ class World:
         """
         with threads_for(100.0 * src.size):
             seg, part, qa, qb = banded_checks(src, dst, points, 2.0 * self.tol, bands.floor,
-                                               bands.ptr, bands.part, bands.val)
+                                              bands.ptr, bands.part, bands.val)
         free = np.ones(len(src), bool)
         if seg.size == 0:
             return free
