@@ -27,6 +27,7 @@ dense limit), both answering :meth:`~SearchBackend.rows` (the leg matrix),
 from __future__ import annotations
 
 import mmap
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numba
@@ -417,6 +418,11 @@ def _rows(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
             state[touched[i]] = 0
 
 
+# The two entry points as Python sees them: called with the backend's graph arguments spread
+# (``*self._args()``), whose count a type checker cannot see.
+_SEARCH: Callable[..., int] = _search
+_ROWS: Callable[..., None] = _rows
+
 #: Arrays from this size on are mapped with transparent huge pages where the OS offers them.
 _HUGE_BYTES = 64 * 2**20
 
@@ -511,7 +517,7 @@ class SearchBackend:
              kind: int = 0, pitch: float = 1.0) -> int:
         t = np.zeros(0, np.int64) if targets is None else np.ascontiguousarray(targets,
                                                                                np.int64)
-        return int(_search(*self._args(), int(src), bool(reverse), t, int(goal), int(kind),
+        return int(_SEARCH(*self._args(), int(src), bool(reverse), t, int(goal), int(kind),
                            float(pitch), True, *self.work.arrays()))
 
     def rows(self, sources: NDArray[np.integer], targets: NDArray[np.integer], *,
@@ -546,7 +552,7 @@ class SearchBackend:
         if out is None:
             out = np.full((src.size, tgt.size), np.inf)
         r1 = src.size if r1 is None else int(r1)
-        _rows(*self._args(), src, tgt, int(r0), r1, bool(mirror), out, *self.work.arrays())
+        _ROWS(*self._args(), src, tgt, int(r0), r1, bool(mirror), out, *self.work.arrays())
         return out
 
     def path(self, s: int, t: int) -> tuple[float, NDArray[np.int64] | None]:
@@ -673,7 +679,7 @@ class LatticeSearch(SearchBackend):
     def field(self, target: int) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
         """See :meth:`SearchBackend.field` (one reverse search that settles everything)."""
         work = _Work(self.n_points)  # every point is touched: no reuse worth keeping
-        _search(*self._args(), int(target), True, np.zeros(0, np.int64), -1, 0, 1.0, True,
+        _SEARCH(*self._args(), int(target), True, np.zeros(0, np.int64), -1, 0, 1.0, True,
                 *work.arrays())
         seen = (work.state & 3) > 0
         h = np.where(seen, work.dist, np.inf)

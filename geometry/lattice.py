@@ -221,8 +221,8 @@ class LatticeSpec:
     def decode(self, i: NDArray[np.integer]) -> tuple[NDArray[np.int64], ...]:
         """Cells ``(cx, cy, cz)`` of 0-based points, each ``int64`` of ``i``'s shape."""
         nx, _, nz = self.cells
-        i = np.asarray(i, np.int64)
-        return i % nx, i // (nx * nz), (i // nx) % nz
+        j: NDArray[np.int64] = np.asarray(i, np.int64)
+        return j % nx, j // (nx * nz), (j // nx) % nz
 
 
 def point_index(cx: NDArray[np.int64], cy: NDArray[np.int64], cz: NDArray[np.int64],
