@@ -173,7 +173,7 @@ class Jobs:
         else:
             fut = self._builds.get(scene.content_hash)
             if fut is None:
-                fut = await asyncio.to_thread(self._submit_build, doc, mesh_ids)
+                fut = self._submit_build(doc, mesh_ids)  # (no await: one build per hash)
                 self._builds[scene.content_hash] = fut
                 fut.add_done_callback(self._build_done(scene.content_hash))
             try:
