@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -114,18 +115,51 @@ def measure(n: int, k: int, runs: int) -> list[dict[str, Any]]:
     return rows
 
 
+def _baseline(path: str | None) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    """Rows of earlier ``--json`` runs (one file or several, comma-separated), by case."""
+    out: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for name in (path or "").split(","):
+        if name:
+            for line in Path(name).read_text().splitlines():
+                r = json.loads(line)
+                out.setdefault((r["scene"], r["case"]), []).append(r)
+    return out
+
+
 def run(quick: bool = False, runs: int = 5) -> Section:
+    """The section. ``BENCH_SEARCH_BASELINE`` (``--json`` output files of another checkout,
+    comma-separated) adds that checkout's figures and the ratio of the two ratios."""
     sec = Section("search", "Shortest paths (one engine: CSR and implicit lattice)")
     sizes = [(50, 20)] if quick else [(50, 40), (100, 12)]
     rows: list[dict[str, Any]] = []
     for n, k in sizes:
         rows += measure(n, k, 1 if quick else runs)
+    base = _baseline(os.environ.get("BENCH_SEARCH_BASELINE"))
     sec.add(__doc__.split("\n\n")[1].replace("\n", " "))
-    sec.add(table(["scene", "points", "case", "CPU", "scipy Dijkstra (anchor)", "ratio",
-                   "max |diff| vs scipy"],
-                  [[r["scene"], f"{r['points']:,}", r["case"], f"{r['seconds'] * 1e3:.1f} ms",
-                    f"{r['scipy'] * 1e3:.1f} ms", f"{r['ratio']:.3g}x", f"{r['check']:.3g}"]
-                   for r in rows]))
+    head = ["scene", "points", "case", "CPU", "scipy Dijkstra (anchor)", "ratio",
+            "max |diff| vs scipy"]
+    if base:
+        head += ["baseline ratio (median of its runs)", "ratio / baseline ratio"]
+    body = []
+    for r in rows:
+        line = [r["scene"], f"{r['points']:,}", r["case"], f"{r['seconds'] * 1e3:.1f} ms",
+                f"{r['scipy'] * 1e3:.1f} ms", f"{r['ratio']:.3g}x", f"{r['check']:.3g}"]
+        if base:
+            b = base.get((r["scene"], r["case"]))
+            br = median([x["ratio"] for x in b]) if b else float("nan")
+            line += [f"{br:.3g}x ({len(b or [])} runs)", f"{ratio(r['ratio'], br):.3g}"]
+        body.append(line)
+    sec.add(table(head, body))
+    if base:
+        rr = [ratio(r["ratio"], median([x["ratio"] for x in base[(r["scene"], r["case"])]]))
+              for r in rows if (r["scene"], r["case"]) in base]
+        worst = max(rr, default=float("nan"))
+        sec.target("search cases within noise of the baseline: ratio to scipy <= 1.1 x the "
+                   "baseline's on every case", bool(rr) and worst <= 1.1,
+                   f"worst {worst:.3g}, median {median(rr):.3g} over {len(rr)} cases")
+        sec.add(f"Baseline: `{os.environ.get('BENCH_SEARCH_BASELINE_LABEL', 'another checkout')}`"
+                ", the same script's `--json` rows; a ratio of ratios below 1 is faster than "
+                "the baseline against the same anchor.")
     sec.add(f"*machine: {machine()}; medians of {1 if quick else runs} runs.*")
     return sec
 
