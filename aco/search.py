@@ -295,30 +295,30 @@ def _engine(csr: bool, tied: bool, indptr: NDArray[np.int64], indices: NDArray[n
 
 @numba.njit(cache=True)
 def _csr_dijkstra(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
-            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
-            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
-            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
-            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
-            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
-            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
-            hk: NDArray[np.float64], ht: NDArray[np.float64],
-            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+                  data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+                  opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+                  xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+                  src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+                  p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+                  pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+                  hk: NDArray[np.float64], ht: NDArray[np.float64],
+                  touched: NDArray[np.int64]) -> int:  # pragma: no cover
     """:func:`_engine`: Dijkstra on a CSR graph."""
     return _engine(True, False, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
-                   zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                   zs, src, reverse, targets, goal, 0, p, want_pred, state, dist, pred, pos,
                    heap, hk, ht, touched)
 
 
 @numba.njit(cache=True)
 def _csr_astar(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
-            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
-            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
-            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
-            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
-            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
-            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
-            hk: NDArray[np.float64], ht: NDArray[np.float64],
-            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+               data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+               opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+               xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+               src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+               p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+               pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+               hk: NDArray[np.float64], ht: NDArray[np.float64],
+               touched: NDArray[np.int64]) -> int:  # pragma: no cover
     """:func:`_engine`: A* on a CSR graph."""
     return _engine(True, True, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys, zs,
                    src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos, heap,
@@ -327,30 +327,31 @@ def _csr_astar(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
 
 @numba.njit(cache=True)
 def _lattice_dijkstra(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
-            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
-            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
-            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
-            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
-            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
-            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
-            hk: NDArray[np.float64], ht: NDArray[np.float64],
-            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+                      data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+                      opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+                      xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+                      src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+                      p: float, want_pred: bool, state: NDArray[np.uint8],
+                      dist: NDArray[np.float64],
+                      pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+                      hk: NDArray[np.float64], ht: NDArray[np.float64],
+                      touched: NDArray[np.int64]) -> int:  # pragma: no cover
     """:func:`_engine`: Dijkstra on the implicit lattice."""
     return _engine(False, False, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
-                   zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
+                   zs, src, reverse, targets, goal, 0, p, want_pred, state, dist, pred, pos,
                    heap, hk, ht, touched)
 
 
 @numba.njit(cache=True)
 def _lattice_astar(csr: bool, indptr: NDArray[np.int64], indices: NDArray[np.int32],
-            data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
-            opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
-            xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
-            src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
-            p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
-            pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
-            hk: NDArray[np.float64], ht: NDArray[np.float64],
-            touched: NDArray[np.int64]) -> int:  # pragma: no cover
+                   data: NDArray[np.float64], nx: int, ny: int, nz: int, offs: NDArray[np.int64],
+                   opp: NDArray[np.int64], moves: NDArray[np.uint32], obs: NDArray[np.uint8],
+                   xs: NDArray[np.float64], ys: NDArray[np.float64], zs: NDArray[np.float64],
+                   src: int, reverse: bool, targets: NDArray[np.int64], goal: int, kind: int,
+                   p: float, want_pred: bool, state: NDArray[np.uint8], dist: NDArray[np.float64],
+                   pred: NDArray[np.int32], pos: NDArray[np.int32], heap: NDArray[np.int32],
+                   hk: NDArray[np.float64], ht: NDArray[np.float64],
+                   touched: NDArray[np.int64]) -> int:  # pragma: no cover
     """:func:`_engine`: A* on the implicit lattice."""
     return _engine(False, True, indptr, indices, data, nx, ny, nz, offs, opp, moves, obs, xs, ys,
                    zs, src, reverse, targets, goal, kind, p, want_pred, state, dist, pred, pos,
