@@ -61,6 +61,8 @@ __all__ = ["CONNECT_TIMEOUT", "RETRIES", "DaskExecutor", "DaskSite", "EventCallb
 RETRIES = 2
 #: Seconds to wait for a scheduler at start.
 CONNECT_TIMEOUT = 5.0
+#: Most shared values the local pool keeps as files (least recently used go first).
+SHARED_FILES = 32
 #: Dask event topic of the plans' links: ``{"id", "event": "started"|"progress", ...}``.
 PLAN_TOPIC = "antpath-plan"
 
@@ -484,17 +486,33 @@ class LocalExecutor(Executor):
         return fut.cancel()
 
     def share(self, key: str, value: Any) -> Shared:
-        if key not in self._shared:
-            if self._dir is None:
-                self._dir = Path(tempfile.mkdtemp(prefix="antpath-shared-"))
-            path = self._dir / f"{uuid.uuid4().hex}.pickle"
-            with open(path, "wb") as f:
-                pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
-            self._shared[key] = Shared(key, str(path))
-        return self._shared[key]
+        with self._lock:
+            if key in self._shared:
+                return self._shared[key]
+        if self._dir is None:
+            self._dir = Path(tempfile.mkdtemp(prefix="antpath-shared-"))
+        path = self._dir / f"{uuid.uuid4().hex}.pickle"
+        with open(path, "wb") as f:
+            pickle.dump(value, f, protocol=pickle.HIGHEST_PROTOCOL)
+        with self._lock:
+            handle = self._shared.setdefault(key, Shared(key, str(path)))
+            # the files of the least recently used values go (a long-running API sees many
+            # scenes); a worker keeps what it read in its cache, the caller shares again
+            while len(self._shared) > SHARED_FILES:
+                old = self._shared.pop(next(iter(self._shared)))
+                with contextlib.suppress(OSError):
+                    os.unlink(old.ref)
+        if handle.ref != str(path):
+            with contextlib.suppress(OSError):
+                path.unlink()
+        return handle
 
     def shared(self, key: str) -> Shared | None:
-        return self._shared.get(key)
+        with self._lock:
+            handle = self._shared.pop(key, None)
+            if handle is not None:
+                self._shared[key] = handle  # now the most recently used
+            return handle
 
     def worker_pids(self) -> list[int]:
         with self._lock:
