@@ -128,3 +128,60 @@ def load_robot(model: str | None = None, *, urdf: Path | None = None) -> RobotMo
         raise RobotError("give either a built-in model name or a URDF path",
                          field="robot.model")
     return builtin_model(model) if model is not None else urdf_model(Path(urdf))  # type: ignore[arg-type]
+
+
+# ----------------------------------------------------------------------------- stored robots
+# Robots uploaded to the API (POST /robots, service/storage/robotzip.py) live unpacked in the
+# store's ``robots/<robot_id>/`` folder; a scene names one by ``robot_id``.
+
+#: What is known of the built-in robots beyond their URDF: a display name and the reach
+#: (metres, the maker's figure for the wrist centre).
+BUILTIN_INFO: dict[str, tuple[str, float]] = {
+    "khi-rs013n": ("Kawasaki RS013N", 1.46),
+    "khi-rs007n": ("Kawasaki RS007N", 0.73),
+}
+
+
+def resolve_robot(store: Any, robot_id: str) -> Path:
+    """The URDF file of an uploaded robot (its meshes beside it, as uploaded).
+
+    Parameters
+    ----------
+    store : antpath.service.storage.store.Store
+        The API's store.
+    robot_id : str
+        The id ``POST /robots`` returned.
+
+    Returns
+    -------
+    Path
+        ``<data dir>/robots/<robot_id>/<the URDF's path in the zip>``; load it with
+        :func:`urdf_model`.
+
+    Raises
+    ------
+    RobotError
+        No robot of that id is stored (``field="robot.robot_id"``), or its folder is gone.
+    """
+    row = store.find_robot(str(robot_id))
+    if row is None:
+        raise RobotError(f"no uploaded robot {robot_id!r} (POST /robots returns the id; "
+                         f"built-in models are named by robot.model)",
+                         field="robot.robot_id")
+    path = Path(store.robot_dir(row.id)).joinpath(*row.urdf.split("/"))
+    if not path.is_file():
+        raise RobotError(f"the files of robot {row.id} are missing from the data directory",
+                         field="robot.robot_id")
+    return path
+
+
+@lru_cache(maxsize=16)
+def _stored_model(path: Path) -> RobotModel:
+    return urdf_model(path)  # the folder is content-addressed: a path's model never changes
+
+
+def robot_model(store: Any, robot_id: str) -> RobotModel:
+    """A built-in robot by name or an uploaded one by id (cached), for the API."""
+    if robot_id in BUILTIN:
+        return builtin_model(robot_id)
+    return _stored_model(resolve_robot(store, robot_id))

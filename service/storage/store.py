@@ -7,6 +7,7 @@ Layout under ``data_dir``::
     grids/<hash>.npz         grids, keyed by Scene.content_hash (the cache)
     grids/<hash>.pre.txt     the paper's pre-processor file, written on first request
     runs/<plan id>.mcap      plan recordings
+    robots/<sha256>/...      uploaded robots (a URDF and its meshes, unpacked), stored once
 
 Plans are durable: one accepted is ``queued`` in the index before the API answers, and a
 restart queues again whatever a dead server left live (:meth:`Store.recover`).
@@ -23,6 +24,7 @@ import contextlib
 import json
 import logging
 import os
+import shutil
 import sqlite3
 import threading
 import time
@@ -68,6 +70,15 @@ CREATE TABLE IF NOT EXISTS scene_meshes (
     PRIMARY KEY (scene_id, mesh_id)
 );
 CREATE INDEX IF NOT EXISTS scene_meshes_mesh ON scene_meshes(mesh_id);
+CREATE TABLE IF NOT EXISTS robots (
+    id TEXT PRIMARY KEY,
+    name TEXT NOT NULL,
+    filename TEXT NOT NULL,
+    urdf TEXT NOT NULL,
+    size INTEGER NOT NULL,
+    files INTEGER NOT NULL,
+    created REAL NOT NULL
+);
 CREATE TABLE IF NOT EXISTS plans (
     seq INTEGER PRIMARY KEY AUTOINCREMENT,
     id TEXT NOT NULL UNIQUE,
@@ -103,6 +114,20 @@ class SceneRow:
     doc: dict[str, Any]
     grid: dict[str, Any]
     mesh_ids: tuple[str, ...]
+    created: float
+
+
+@dataclass(frozen=True)
+class RobotRow:
+    """An uploaded robot: ``urdf`` is the URDF's path inside its folder
+    (``robots/<id>/``), ``size`` the bytes of all its files, ``files`` their number."""
+
+    id: str
+    name: str
+    filename: str
+    urdf: str
+    size: int
+    files: int
     created: float
 
 
@@ -164,7 +189,8 @@ class Store:
         self.meshes_dir = self.root / "meshes"
         self.grids_dir = self.root / "grids"
         self.runs_dir = self.root / "runs"
-        for d in (self.root, self.meshes_dir, self.grids_dir, self.runs_dir):
+        self.robots_dir = self.root / "robots"
+        for d in (self.root, self.meshes_dir, self.grids_dir, self.runs_dir, self.robots_dir):
             d.mkdir(parents=True, exist_ok=True)
         self._lock = threading.RLock()
         self._db = sqlite3.connect(self.root / DB_NAME, timeout=30.0, isolation_level=None,
@@ -225,8 +251,11 @@ class Store:
 
     def recover_files(self) -> None:
         """Drop temporary files (of writes a killed process left half done)."""
-        for d in (self.meshes_dir, self.grids_dir, self.runs_dir):
+        for d in (self.meshes_dir, self.grids_dir, self.runs_dir, self.robots_dir):
             for p in d.glob(f"{TMP_PREFIX}*"):
+                if p.is_dir() and not p.is_symlink():
+                    shutil.rmtree(p, ignore_errors=True)
+                    continue
                 with contextlib.suppress(OSError):
                     p.unlink()
 
@@ -323,6 +352,60 @@ class Store:
             db.execute("DELETE FROM meshes WHERE id=?", (mesh_id,))
         with contextlib.suppress(OSError):
             self.mesh_path(mesh_id, row[0]).unlink()
+
+    # ------------------------------------------------------------------ robots
+
+    def robot_dir(self, robot_id: str) -> Path:
+        """The folder of an uploaded robot (never a link: see :meth:`_own`)."""
+        return self._own(self.robots_dir / robot_id)
+
+    def find_robot(self, robot_id: str) -> RobotRow | None:
+        rows = self._query("SELECT * FROM robots WHERE id=?", (robot_id,))
+        return _robot(rows[0]) if rows else None
+
+    def get_robot(self, robot_id: str) -> RobotRow:
+        row = self.find_robot(robot_id)
+        if row is None:
+            raise NotFound(f"no robot {robot_id!r}", field="robot_id")
+        return row
+
+    def add_robot(self, robot_id: str, name: str, filename: str, urdf: str,
+                  files: dict[str, bytes]) -> tuple[RobotRow, bool]:
+        """Store a validated robot's files once (``robots/<id>/<path>``); returns the row
+        and whether it was new. The folder is written under a temporary name (every file
+        fsynced) and renamed, so a listed robot's folder is always complete."""
+        old = self.find_robot(robot_id)
+        if old is not None:
+            return old, False
+        final = self.robot_dir(robot_id)
+        if not final.is_dir():
+            tmp = self.robots_dir / f"{TMP_PREFIX}{uuid.uuid4().hex}-{robot_id}"
+            try:
+                for rel, data in files.items():
+                    path = tmp.joinpath(*rel.split("/"))
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    with open(path, "wb") as f:
+                        f.write(data)
+                        f.flush()
+                        os.fsync(f.fileno())
+                try:
+                    os.rename(tmp, final)
+                except OSError:
+                    if not final.is_dir():  # not a concurrent upload of the same robot
+                        raise
+            finally:
+                if tmp.exists():
+                    shutil.rmtree(tmp, ignore_errors=True)
+            fsync_dir(self.robots_dir)
+        with self._tx() as db:
+            db.execute("INSERT OR IGNORE INTO robots VALUES (?,?,?,?,?,?,?)",
+                       (robot_id, name, filename, urdf, sum(len(d) for d in files.values()),
+                        len(files), time.time()))
+        return self.get_robot(robot_id), True
+
+    def list_robots(self) -> list[RobotRow]:
+        """Every uploaded robot, oldest first."""
+        return [_robot(r) for r in self._query("SELECT * FROM robots ORDER BY created, id")]
 
     # ------------------------------------------------------------------ grids
 
@@ -471,6 +554,11 @@ def _mesh(r: sqlite3.Row) -> MeshRow:
 def _scene(r: sqlite3.Row, mesh_ids: tuple[str, ...]) -> SceneRow:
     return SceneRow(r["id"], r["content_hash"], json.loads(r["doc"]), json.loads(r["grid"]),
                     mesh_ids, float(r["created"]))
+
+
+def _robot(r: sqlite3.Row) -> RobotRow:
+    return RobotRow(r["id"], r["name"], r["filename"], r["urdf"], int(r["size"]),
+                    int(r["files"]), float(r["created"]))
 
 
 def _plan(r: sqlite3.Row) -> PlanRow:
