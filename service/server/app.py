@@ -1,4 +1,4 @@
-"""The REST API: meshes, scenes (grids), plans and their recordings.
+"""The REST API: meshes, robots, scenes (grids), plans and their recordings.
 
 ``create_app(data_dir)`` builds the application; there is no module-level settings object
 and no global state: the store, the job manager and the limits live on ``app.state``.
@@ -28,6 +28,7 @@ from antpath.service.server.api.meshes import meshes
 from antpath.service.server.api.misc import misc
 from antpath.service.server.api.plans import plans
 from antpath.service.server.api.programs import programs
+from antpath.service.server.api.robots import robots
 from antpath.service.server.api.runs import runs
 from antpath.service.server.api.scenes import scenes
 from antpath.service.server.problems import (
@@ -41,7 +42,7 @@ from antpath.service.server.web_routes import web
 from antpath.service.storage.store import Store
 
 #: The API's routers, in the order of the spec (service/server/api/: one module per resource).
-ROUTERS: tuple[APIRouter, ...] = (meshes, scenes, plans, programs, runs, misc)
+ROUTERS: tuple[APIRouter, ...] = (meshes, robots, scenes, plans, programs, runs, misc)
 MiB = 1024 * 1024
 
 

@@ -176,6 +176,44 @@ ObstacleIn = Annotated[
 UNION_TAGS = frozenset(_OBSTACLE_KINDS)
 
 
+class PoseIn(_In):
+    """A pose: a position and fixed-axis X-Y-Z rotations in degrees (``R = Rz Ry Rx``)."""
+
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rotation_deg: Vec3 = (0.0, 0.0, 0.0)
+
+
+class OrientationIn(_In):
+    rotation_deg: Vec3 = Field((180.0, 0.0, 0.0), description="the tool frame in the scene "
+                                                              "(default: z straight down)")
+    spin: Literal["fixed", "free"] = Field("fixed", description="free: the planner may turn "
+                                                                "the tool about its z axis")
+    tilt_deg: Annotated[float, Field(allow_inf_nan=False, ge=0, lt=90)] = 0.0
+
+
+class RobotEntryIn(_In):
+    """The arm that carries the tool (docs/robot.md): a built-in ``model`` or an uploaded
+    robot by ``robot_id`` (``POST /robots``); a URDF path is a CLI-only spelling."""
+
+    model: Annotated[str, Field(min_length=1, max_length=128)] | None = Field(
+        None, description="a built-in robot (GET /robots): khi-rs013n, khi-rs007n")
+    robot_id: Id | None = Field(None, description="an uploaded robot (POST /robots)")
+    base: PoseIn = Field(default_factory=PoseIn, description="the base link in the scene "
+                                                             "(metres, degrees)")
+    tcp: PoseIn = Field(default_factory=PoseIn, description="the TCP in the flange frame")
+    orientation: OrientationIn = Field(default_factory=OrientationIn)
+    tool_mesh: MeshObstacleIn | None = Field(None, description="the tool's body, placed in "
+                                                               "the flange frame")
+    tcp_speed: Positive | None = Field(None, description="TCP speed cap, m/s")
+
+    @model_validator(mode="after")
+    def _one_source(self) -> RobotEntryIn:
+        if (self.model is None) == (self.robot_id is None):
+            raise ValueError("model: give exactly one of model (a built-in robot) or robot_id "
+                             "(an uploaded one)")
+        return self
+
+
 class SceneIn(_In):
     """A scene document whose meshes are named by id (never by a server path)."""
 
@@ -188,10 +226,21 @@ class SceneIn(_In):
     safety_margin: NonNeg | None = Field(
         None, description="clearance kept beyond the tool (default 0; see scene-format.md)")
     obstacles: Annotated[list[ObstacleIn], Field(max_length=MAX_OBSTACLES)] = []
+    robot: RobotEntryIn | None = Field(None, description="the arm carrying the tool "
+                                                         "(docs/robot.md); absent: the tool "
+                                                         "alone")
 
     @model_validator(mode="before")
     @classmethod
     def _no_server_paths(cls, data: Any) -> Any:
+        robot = data.get("robot") if isinstance(data, dict) else None
+        if isinstance(robot, dict) and "urdf" in robot:
+            raise ValueError("robot.urdf: server paths are not accepted; upload the URDF and "
+                             "its meshes as a zip with POST /robots and name it by robot_id")
+        if isinstance(robot, dict) and isinstance(robot.get("tool_mesh"), dict) and \
+                "mesh" in robot["tool_mesh"]:
+            raise ValueError("robot.tool_mesh.mesh: server paths are not accepted; upload the "
+                             "mesh with POST /meshes and name it by mesh_id")
         if isinstance(data, dict) and isinstance(data.get("obstacles"), list):
             for i, ob in enumerate(data["obstacles"]):
                 if isinstance(ob, dict) and "mesh" in ob:

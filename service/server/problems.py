@@ -19,7 +19,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import JSONResponse, Response
 
 from antpath.aco.errors import ACOError, Cancelled, NoPathError, WaypointError
-from antpath.geometry.errors import GeometryError, GridLimitError, MeshError
+from antpath.geometry.errors import GeometryError, GridLimitError, MeshError, RobotError
 from antpath.service.errors import Conflict, DataLost, NotFound, Unavailable, UserError
 from antpath.service.server.models import UNION_TAGS
 
@@ -92,6 +92,9 @@ def from_exception(exc: BaseException) -> dict[str, Any]:
     if isinstance(exc, MeshError):
         return problem(422, exc.message, slug="invalid-mesh", title="Invalid mesh",
                        field=exc.field or "file")
+    if isinstance(exc, RobotError):
+        return problem(422, exc.message, slug="invalid-robot", title="Invalid robot",
+                       field=exc.field or "robot")
     if isinstance(exc, GeometryError):
         return problem(422, exc.message, slug="invalid-scene", title="Invalid scene",
                        field=exc.field)

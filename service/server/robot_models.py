@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
-from antpath.service.server.models import Finite, Vec3, _In
+from antpath.service.server.models import PoseIn
 
 #: Most configurations one forward-kinematics request may ask for.
 MAX_FK = 10_000
@@ -34,7 +34,7 @@ class LinkOut(BaseModel):
     body: int = Field(description="0 the base (root link), 1..6 the child of joint 1..6")
     triangles: int = Field(description="collision triangles (0: no geometry)")
     mesh: str | None = Field(description="where its mesh is served (binary STL in the "
-                                         "body's frame), null without geometry")
+                                         "body's frame, metres), null without geometry")
 
 
 class RobotOut(BaseModel):
@@ -68,13 +68,10 @@ class RobotList(BaseModel):
     total: int
 
 
-class PoseIn(_In):
-    position: Vec3 = (0.0, 0.0, 0.0)
-    rotation_deg: Vec3 = (0.0, 0.0, 0.0)
-
-
-class FkIn(_In):
+class FkIn(BaseModel):
     """Configurations whose body poses are asked for."""
+
+    model_config = ConfigDict(extra="forbid")
 
     joints: list[Joints6] = Field(min_length=1, max_length=MAX_FK,
                                   description="(N, 6) joint angles, radians")
@@ -98,5 +95,4 @@ class FkOut(BaseModel):
                                                   "its position limits")
 
 
-__all__ = ["FkIn", "FkOut", "Finite", "JointOut", "LinkOut", "PoseIn", "RobotList",
-           "RobotOut"]
+__all__ = ["MAX_FK", "FkIn", "FkOut", "JointOut", "LinkOut", "RobotList", "RobotOut"]

@@ -34,8 +34,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from antpath.geometry.errors import RobotError
-from antpath.geometry.robot.model import RobotModel, build_model
+from antpath.geometry.robot.model import RobotModel
 from antpath.service.errors import UserError
+from antpath.service.storage.robots import UrdfRobot, mesh_reference_path, source_from_files
 
 __all__ = ["MAX_BYTES", "MAX_FILES", "RobotBundle", "content_digest", "read_robot_zip"]
 
@@ -57,14 +58,19 @@ class RobotBundle:
         The URDF's path inside the archive (``/``-separated).
     files : dict of str to bytes
         Every file of the archive by its normalised path.
-    model : RobotModel
-        The model as the planner will load it.
+    source : UrdfRobot
+        The model as the planner will load it, its digest and the files it was built from.
     """
 
     id: str
     urdf: str
     files: dict[str, bytes]
-    model: RobotModel
+    source: UrdfRobot
+
+    @property
+    def model(self) -> RobotModel:
+        """The robot model."""
+        return self.source.model
 
 
 def _fail(message: str) -> UserError:
@@ -126,10 +132,9 @@ def _entries(data: bytes) -> dict[str, bytes]:
 def _resolver(files: dict[str, bytes], folder: str) -> tuple[Callable[[str], bytes],
                                                             Callable[[str], str]]:
     """``(read, where)``: a mesh reference of the URDF -> its bytes from the archive."""
-    from antpath.service.storage.robots import _relative
 
     def where(ref: str) -> str:
-        rel = _relative(ref)
+        rel = mesh_reference_path(ref)
         return posixpath.normpath(posixpath.join(folder, rel)) if not \
             posixpath.isabs(rel) else rel
 
@@ -159,8 +164,6 @@ def read_robot_zip(data: bytes) -> RobotBundle:
     UserError, RobotError
         One line naming the problem, ``field="file"``.
     """
-    from antpath.service.storage.robots import _limits
-
     if not data:
         raise _fail("the upload is empty (0 bytes)")
     files = _entries(data)
@@ -180,14 +183,11 @@ def read_robot_zip(data: bytes) -> RobotBundle:
     folder = posixpath.dirname(urdf)
     read, where = _resolver(files, folder)
     side = posixpath.join(folder, "joint_limits.yaml") if folder else "joint_limits.yaml"
-    try:
-        limits = _limits(files[side].decode("utf-8", "replace") if side in files else None,
-                         side)
-        model = build_model(text, read, limits=limits)
-    except RobotError as exc:
-        raise RobotError(f"{urdf}: {exc.message}", field="file") from None
+    source = source_from_files(posixpath.basename(urdf), text, read,
+                               files[side].decode("utf-8", "replace") if side in files else None,
+                               field="file")
     _check_visuals(text, urdf, files, where)
-    return RobotBundle(id=content_digest(files), urdf=urdf, files=files, model=model)
+    return RobotBundle(id=content_digest(files), urdf=urdf, files=files, source=source)
 
 
 def _check_visuals(text: str, urdf: str, files: dict[str, bytes],

@@ -1,0 +1,151 @@
+"""The operations behind the robot routes: intake of an upload, summaries, link meshes, FK.
+
+Nothing here knows of routes; :mod:`antpath.service.server.api.robots` calls these.
+A robot id is a built-in model name (``khi-rs013n``) or the sha256 an upload returned.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from antpath.geometry.robot.kinematics import Kinematics, pose_matrix
+from antpath.geometry.robot.model import RobotModel
+from antpath.service.errors import NotFound
+from antpath.service.server.robot_models import (
+    FkIn,
+    FkOut,
+    JointOut,
+    LinkOut,
+    RobotList,
+    RobotOut,
+)
+from antpath.service.storage.robots import (
+    BUILTIN,
+    BUILTIN_INFO,
+    builtin_model,
+    stored_source,
+)
+from antpath.service.storage.robotzip import read_robot_zip
+from antpath.service.storage.store import RobotRow, Store
+
+__all__ = ["ingest_robot", "link_index", "link_stl", "robot_fk", "robot_list", "robot_model",
+           "robot_out"]
+
+
+def robot_model(store: Store, robot_id: str) -> tuple[RobotModel, RobotRow | None]:
+    """The model of a built-in (by name) or uploaded (by id) robot, and its row if uploaded.
+
+    Raises
+    ------
+    NotFound
+        Neither a built-in name nor a stored id (``field="robot_id"``).
+    """
+    if robot_id in BUILTIN:
+        return builtin_model(robot_id), None
+    row = store.get_robot(robot_id)
+    return stored_source(store, row.id, field="robot_id").model, row
+
+
+def _analytic(model: RobotModel) -> bool:
+    return Kinematics(model).analytic
+
+
+def _nan_none(x: float) -> float | None:
+    return None if not np.isfinite(x) else float(x)
+
+
+def robot_out(robot_id: str, model: RobotModel, row: RobotRow | None) -> RobotOut:
+    """The summary of a robot (``GET /robots/{id}``)."""
+    joints = [JointOut(name=n, lower=float(model.lower[i]), upper=float(model.upper[i]),
+                       velocity=_nan_none(model.velocity[i]),
+                       acceleration=_nan_none(model.acceleration[i]))
+              for i, n in enumerate(model.joint_names)]
+    links = [LinkOut(name=b.name, body=i, triangles=len(b.faces),
+                     mesh=f"/robots/{robot_id}/links/{b.name}" if len(b.faces) else None)
+             for i, b in enumerate(model.bodies)]
+    name, reach = BUILTIN_INFO.get(robot_id, (model.name, None))
+    extra: dict[str, Any] = {}
+    if row is not None:
+        extra = {"filename": row.filename, "urdf": row.urdf, "size": row.size,
+                 "files": row.files, "created_at": row.created}
+    return RobotOut(id=robot_id, kind="uploaded" if row is not None else "builtin",
+                    name=name, urdf_name=model.name, joints=joints,
+                    joint_names=list(model.joint_names), links=links,
+                    base_link=model.base_link, flange_link=model.flange_link, reach=reach,
+                    analytic=_analytic(model), **extra)
+
+
+def robot_list(store: Store) -> RobotList:
+    """The built-in robots, then the uploaded ones (oldest first)."""
+    items = [robot_out(name, builtin_model(name), None) for name in BUILTIN]
+    for row in store.list_robots():
+        items.append(robot_out(row.id, stored_source(store, row.id, field="robot_id").model,
+                               row))
+    return RobotList(items=items, total=len(items))
+
+
+def ingest_robot(store: Store, name: str, data: bytes) -> tuple[RobotOut, bool]:
+    """Validate an uploaded zip (:func:`read_robot_zip`) and store it once by its content.
+
+    Nothing is written before the whole archive is accepted; a refusal leaves the store as
+    it was. Returns the summary and whether the robot is new.
+    """
+    bundle = read_robot_zip(data)
+    row, created = store.add_robot(bundle.id, bundle.model.name, name or "robot.zip",
+                                   bundle.urdf, bundle.files)
+    return robot_out(row.id, bundle.model, row), created
+
+
+def link_index(model: RobotModel, link: str) -> int:
+    """The body of a link name (or a body number 0..6).
+
+    Raises
+    ------
+    NotFound
+        No such body, or a body without geometry (``field="link"``).
+    """
+    names = list(model.link_names)
+    if link in names:
+        i = names.index(link)
+    elif link.isdigit() and int(link) < len(names):
+        i = int(link)
+    else:
+        raise NotFound(f"robot {model.name!r} has no link {link!r} (links: "
+                       f"{', '.join(names)})", field="link")
+    if not len(model.bodies[i].faces):
+        raise NotFound(f"link {names[i]!r} has no geometry", field="link")
+    return i
+
+
+@lru_cache(maxsize=64)
+def _stl(model: RobotModel, body: int) -> bytes:
+    import trimesh
+
+    b = model.bodies[body]
+    data = trimesh.Trimesh(b.vertices, b.faces, process=False).export(file_type="stl")
+    return data if isinstance(data, bytes) else bytes(data)
+
+
+def link_stl(model: RobotModel, link: str) -> tuple[str, bytes]:
+    """``(link name, binary STL)``: a body's collision mesh in its own frame (metres)."""
+    i = link_index(model, link)
+    return model.link_names[i], _stl(model, i)
+
+
+def robot_fk(robot_id: str, model: RobotModel, body: FkIn) -> FkOut:
+    """Every body's pose in the scene for every configuration (:meth:`Kinematics.forward`)."""
+    base = np.eye(4) if body.base is None else pose_matrix(
+        np.asarray(body.base.position, np.float64), np.asarray(body.base.rotation_deg,
+                                                               np.float64))
+    tcp = np.eye(4) if body.tcp is None else pose_matrix(
+        np.asarray(body.tcp.position, np.float64), np.asarray(body.tcp.rotation_deg,
+                                                              np.float64))
+    q = np.asarray(body.joints, np.float64).reshape(-1, 6)
+    frames = base @ Kinematics(model, tcp=tcp).forward(q)  # (N, 7, 4, 4)
+    within = np.all((q >= model.lower) & (q <= model.upper), axis=1)
+    return FkOut(robot_id=robot_id, link_names=list(model.link_names),
+                 poses=frames.tolist(), tcp=(frames[:, -1] @ tcp).tolist(),
+                 within_limits=within.tolist())
