@@ -131,6 +131,29 @@ def test_every_route_answers_as_the_spec_says(client: TestClient) -> None:
     check(client.delete(f"/meshes/{mesh['id']}"), "DELETE")
 
 
+def test_every_robot_route_answers_as_the_spec_says(client: TestClient) -> None:
+    from tests.service.test_api_robots import rs007n_files, zipped
+
+    check(client.get("/robots"), "GET")
+    check(client.get("/robots/khi-rs013n"), "GET")
+    check(client.get("/robots/nope"), "GET")                       # 404 problem
+    up = check(client.post("/robots", files={"file": ("arm.zip", zipped(rs007n_files()))}),
+               "POST")
+    assert up.status_code == 201, up.text
+    again = check(client.post("/robots", files={"file": ("arm.zip", zipped(rs007n_files()))}),
+                  "POST")
+    assert again.status_code == 200
+    check(client.post("/robots", files={"file": ("arm.zip", b"no zip")}), "POST")  # 422
+    rid = up.json()["id"]
+    check(client.get(f"/robots/{rid}"), "GET")
+    link = check(client.get(f"/robots/{rid}/links/1"), "GET")
+    assert link.headers["content-type"] == "model/stl"
+    check(client.get(f"/robots/{rid}/links/nope"), "GET")          # 404 problem
+    fk = check(client.post(f"/robots/{rid}/fk", json={"joints": [[0.0] * 6]}), "POST")
+    assert fk.status_code == 200
+    check(client.post(f"/robots/{rid}/fk", json={"joints": []}), "POST")  # 422
+
+
 def test_the_strict_check_catches_an_undeclared_field() -> None:
     """The check itself can fail: a result with one field more is refused."""
     schema = {"$ref": "urn:spec#/components/schemas/PlanDoc"}
