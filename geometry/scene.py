@@ -6,7 +6,8 @@ A scene document is a JSON object (or an already parsed YAML mapping)::
      "cells": [nx, ny, nz]  or  "pitch": p,
      "tool": {"sphere": r}  or  {"box": [hx, hy, hz]},
      "connectivity": "26" | "18" | "6" | "paper",
-     "obstacles": [...]}
+     "obstacles": [...],
+     "robot": {...}}                       # optional: the arm (geometry/robot/spec.py)
 
 See :func:`parse_scene` for every field. The module is pure: mesh bytes are handed in by the
 caller's ``load_mesh`` callback; nothing here touches the file system.
@@ -28,6 +29,8 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # trimesh is imported when a mesh is read (a scene of shapes needs none)
     import trimesh
 
+    from antpath.geometry.robot.spec import RobotLoader, RobotSpec
+
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY, check_budget
 from antpath.geometry.errors import GridLimitError, MeshError, SceneError
 from antpath.geometry.lattice import CONNECTIVITIES
@@ -43,8 +46,13 @@ __all__ = [
     "Scene",
     "SphereObstacle",
     "Tool",
+    "as_mapping",
+    "as_number",
+    "as_vec3",
+    "check_keys",
     "load_mesh_bytes",
     "mesh_summary",
+    "parse_mesh_entry",
     "parse_scene",
     "placement_matrix",
     "scene_to_doc",
@@ -190,6 +198,10 @@ class Scene:
         Clearance the planner keeps beyond the tool (default 0): planning uses
         :attr:`planning_tool`, the tool grown by it; the certificate requires the tool itself
         to stay more than ``safety_margin`` from every obstacle.
+    robot : RobotSpec or None
+        The arm that carries the tool (the document's ``robot`` entry, issue 24;
+        :mod:`antpath.geometry.robot.spec`); the scene's units are then metres. None: the
+        tool flies alone, as before.
     """
 
     workspace_min: NDArray[np.float64]
@@ -200,6 +212,7 @@ class Scene:
     obstacles: tuple[Obstacle, ...]
     content_hash: str
     safety_margin: float = 0.0
+    robot: RobotSpec | None = None
 
     @property
     def planning_tool(self) -> Tool:
@@ -241,21 +254,24 @@ def _fail(field_path: str, message: str) -> SceneError:
     return SceneError(message, field=field_path)
 
 
-def _check_keys(obj: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+def check_keys(obj: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+    """Refuse a key of ``obj`` not in ``allowed`` (SceneError naming ``where.key``)."""
     for key in obj:
         if not isinstance(key, str) or key not in allowed:
             path = f"{where}.{key}" if where else str(key)
             raise _fail(path, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
 
 
-def _mapping(value: Any, where: str) -> Mapping[str, Any]:
+def as_mapping(value: Any, where: str) -> Mapping[str, Any]:
+    """``value`` when it is a mapping, else a SceneError naming ``where``."""
     if not isinstance(value, Mapping):
         raise _fail(where, f"must be an object, got {type(value).__name__}")
     return value
 
 
-def _number(value: Any, where: str, *, positive: bool = False,
+def as_number(value: Any, where: str, *, positive: bool = False,
             nonnegative: bool = False) -> float:
+    """A finite number (optionally > 0 or >= 0) as float, else a SceneError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise _fail(where, f"must be a number, got {type(value).__name__}")
     try:
@@ -271,11 +287,12 @@ def _number(value: Any, where: str, *, positive: bool = False,
     return out
 
 
-def _vec3(value: Any, where: str, *, positive: bool = False,
+def as_vec3(value: Any, where: str, *, positive: bool = False,
           nonnegative: bool = False) -> NDArray[np.float64]:
+    """A list of 3 numbers as a (3,) float64 array, else a SceneError naming ``where``."""
     if isinstance(value, str | bytes) or not isinstance(value, Sequence) or len(value) != 3:
         raise _fail(where, "must be a list of 3 numbers")
-    return np.array([_number(v, f"{where}[{i}]", positive=positive, nonnegative=nonnegative)
+    return np.array([as_number(v, f"{where}[{i}]", positive=positive, nonnegative=nonnegative)
                      for i, v in enumerate(value)], np.float64)
 
 
@@ -448,14 +465,18 @@ def mesh_summary(mesh: trimesh.Trimesh) -> dict[str, Any]:
 # ----------------------------------------------------------------------------- parsing
 
 _TOP_KEYS = ("workspace", "cells", "pitch", "tool", "connectivity", "safety_margin",
-             "obstacles")
+             "obstacles", "robot")
 _MESH_KEYS = ("mesh", "mesh_id", "scale", "position", "rotation_deg")
 _AXES = ("x", "y", "z")
 
 
-def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
+def parse_mesh_entry(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
                 canon: list[Any]) -> MeshObstacle:
-    _check_keys(ob, _MESH_KEYS, where)
+    """Read one mesh entry (``mesh``/``mesh_id``, ``scale``, ``position``, ``rotation_deg``).
+
+    Appends its canonical form (the mesh's sha256 and placement) to ``canon``.
+    """
+    check_keys(ob, _MESH_KEYS, where)
     if "mesh" in ob and "mesh_id" in ob:
         raise _fail(where, "give either 'mesh' or 'mesh_id', not both")
     key = "mesh" if "mesh" in ob else "mesh_id"
@@ -464,12 +485,12 @@ def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
         raise _fail(f"{where}.{key}", "must be a non-empty string")
     raw_scale = ob.get("scale", 1.0)
     if isinstance(raw_scale, int | float) and not isinstance(raw_scale, bool):
-        s = _number(raw_scale, f"{where}.scale", positive=True)
+        s = as_number(raw_scale, f"{where}.scale", positive=True)
         scale = np.array([s, s, s])
     else:
-        scale = _vec3(raw_scale, f"{where}.scale", positive=True)
-    position = _vec3(ob.get("position", [0, 0, 0]), f"{where}.position")
-    rotation = _vec3(ob.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg")
+        scale = as_vec3(raw_scale, f"{where}.scale", positive=True)
+    position = as_vec3(ob.get("position", [0, 0, 0]), f"{where}.position")
+    rotation = as_vec3(ob.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg")
     if load_mesh is None:
         raise _fail(f"{where}.{key}", "mesh obstacles need a mesh loader, none was given")
     source = load_mesh(ob, where)
@@ -491,7 +512,7 @@ def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
 
 def _parse_points(value: Any, where: str, n_points: int, canon: list[Any]) -> PointObstacle:
     if isinstance(value, Mapping):
-        _check_keys(value, ("from", "to"), where)
+        check_keys(value, ("from", "to"), where)
         for k in ("from", "to"):
             if k not in value:
                 raise _fail(f"{where}.{k}", "missing")
@@ -522,46 +543,46 @@ def _parse_points(value: Any, where: str, n_points: int, canon: list[Any]) -> Po
 
 def _parse_obstacle(ob: Any, where: str, n_points: int, load_mesh: MeshLoader | None,
                     canon: list[Any]) -> Obstacle:
-    ob = _mapping(ob, where)
+    ob = as_mapping(ob, where)
     if "mesh" in ob or "mesh_id" in ob:
-        return _parse_mesh(ob, where, load_mesh, canon)
+        return parse_mesh_entry(ob, where, load_mesh, canon)
     kinds = [k for k in ("box", "sphere", "cylinder", "points") if k in ob]
     if len(kinds) != 1:
-        _check_keys(ob, ("mesh", "mesh_id", "box", "sphere", "cylinder", "points"), where)
+        check_keys(ob, ("mesh", "mesh_id", "box", "sphere", "cylinder", "points"), where)
         raise _fail(where, "needs exactly one of mesh, mesh_id, box, sphere, cylinder, points")
     kind = kinds[0]
-    _check_keys(ob, (kind,), where)
+    check_keys(ob, (kind,), where)
     w = f"{where}.{kind}"
     if kind == "points":
         return _parse_points(ob[kind], w, n_points, canon)
-    body = _mapping(ob[kind], w)
+    body = as_mapping(ob[kind], w)
     if kind == "box":
-        _check_keys(body, ("min", "max"), w)
+        check_keys(body, ("min", "max"), w)
         for k in ("min", "max"):
             if k not in body:
                 raise _fail(f"{w}.{k}", "missing")
-        lo, hi = _vec3(body["min"], f"{w}.min"), _vec3(body["max"], f"{w}.max")
+        lo, hi = as_vec3(body["min"], f"{w}.min"), as_vec3(body["max"], f"{w}.max")
         bad = np.flatnonzero(hi < lo)
         if bad.size:
             raise _fail(f"{w}.max", f"max is below min along {_AXES[int(bad[0])]}")
         canon.append({"box": {"min": lo.tolist(), "max": hi.tolist()}})
         return BoxObstacle(min=lo, max=hi)
     if kind == "sphere":
-        _check_keys(body, ("center", "radius"), w)
+        check_keys(body, ("center", "radius"), w)
         for k in ("center", "radius"):
             if k not in body:
                 raise _fail(f"{w}.{k}", "missing")
-        c = _vec3(body["center"], f"{w}.center")
-        r = _number(body["radius"], f"{w}.radius", nonnegative=True)
+        c = as_vec3(body["center"], f"{w}.center")
+        r = as_number(body["radius"], f"{w}.radius", nonnegative=True)
         canon.append({"sphere": {"center": c.tolist(), "radius": r}})
         return SphereObstacle(center=c, radius=r)
-    _check_keys(body, ("center", "radius", "height", "axis"), w)
+    check_keys(body, ("center", "radius", "height", "axis"), w)
     for k in ("center", "radius", "height"):
         if k not in body:
             raise _fail(f"{w}.{k}", "missing")
-    c = _vec3(body["center"], f"{w}.center")
-    r = _number(body["radius"], f"{w}.radius", nonnegative=True)
-    h = _number(body["height"], f"{w}.height", nonnegative=True)
+    c = as_vec3(body["center"], f"{w}.center")
+    r = as_number(body["radius"], f"{w}.radius", nonnegative=True)
+    h = as_number(body["height"], f"{w}.height", nonnegative=True)
     axis = body.get("axis", "z")
     if axis not in _AXES:
         raise _fail(f"{w}.axis", f"must be 'x', 'y' or 'z', got {axis!r}")
@@ -570,7 +591,7 @@ def _parse_obstacle(ob: Any, where: str, n_points: int, load_mesh: MeshLoader | 
 
 
 def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
-                max_cells: int | None = None,
+                load_robot: RobotLoader | None = None, max_cells: int | None = None,
                 max_memory: int | None = DEFAULT_MAX_MEMORY, budget_for: str = "plan") -> Scene:
     """Validate a scene document and build the :class:`Scene`.
 
@@ -592,6 +613,10 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     load_mesh : callable, optional
         ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
         has mesh obstacles.
+    load_robot : callable, optional
+        ``load_robot(robot_mapping, field_path) -> RobotSource``
+        (:data:`antpath.geometry.robot.spec.RobotLoader`); required when the scene has a
+        ``robot`` entry (:func:`antpath.geometry.robot.spec.parse_robot`).
     max_cells : int, optional
         Upper limit of ``nx*ny*nz`` (default none).
     max_memory : int or None, optional
@@ -616,16 +641,16 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     MeshError
         A mesh cannot be read or is unusable.
     """
-    doc = _mapping(doc, "scene")
-    _check_keys(doc, _TOP_KEYS, "")
+    doc = as_mapping(doc, "scene")
+    check_keys(doc, _TOP_KEYS, "")
     if "workspace" not in doc:
         raise _fail("workspace", "missing")
-    ws = _mapping(doc["workspace"], "workspace")
-    _check_keys(ws, ("min", "max"), "workspace")
+    ws = as_mapping(doc["workspace"], "workspace")
+    check_keys(ws, ("min", "max"), "workspace")
     for k in ("min", "max"):
         if k not in ws:
             raise _fail(f"workspace.{k}", "missing")
-    lo, hi = _vec3(ws["min"], "workspace.min"), _vec3(ws["max"], "workspace.max")
+    lo, hi = as_vec3(ws["min"], "workspace.min"), as_vec3(ws["max"], "workspace.max")
     bad = np.flatnonzero(hi <= lo)
     if bad.size:
         raise _fail("workspace.max", f"must be above workspace.min along {_AXES[int(bad[0])]} "
@@ -642,7 +667,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
             if c <= 0:
                 raise _fail(f"cells[{i}]", f"must be >= 1, got {c}")
     elif "pitch" in doc:
-        p = _number(doc["pitch"], "pitch", positive=True)
+        p = as_number(doc["pitch"], "pitch", positive=True)
         ratio = extent / p
         if not np.all(ratio < 1e12):
             raise GridLimitError(f"pitch {p:g} gives far more than 10^12 cells per axis",
@@ -665,23 +690,23 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     if tool_doc is None:
         tool = Tool("box", pitch / 2)
     else:
-        tool_doc = _mapping(tool_doc, "tool")
-        _check_keys(tool_doc, ("sphere", "box"), "tool")
+        tool_doc = as_mapping(tool_doc, "tool")
+        check_keys(tool_doc, ("sphere", "box"), "tool")
         if len(tool_doc) != 1:
             raise _fail("tool", "needs exactly one of 'sphere' or 'box'")
         if "sphere" in tool_doc:
-            r = _number(tool_doc["sphere"], "tool.sphere", nonnegative=True)
+            r = as_number(tool_doc["sphere"], "tool.sphere", nonnegative=True)
             if 2 * r > extent.min():
                 raise _fail("tool.sphere", f"a sphere of radius {r:g} does not fit in the "
                                            f"workspace (smallest extent {extent.min():g})")
             tool = Tool("sphere", np.array([r]))
         else:
-            h = _vec3(tool_doc["box"], "tool.box", nonnegative=True)
+            h = as_vec3(tool_doc["box"], "tool.box", nonnegative=True)
             if np.any(2 * h > extent):
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    margin = _number(doc.get("safety_margin", 0.0), "safety_margin", nonnegative=True)
+    margin = as_number(doc.get("safety_margin", 0.0), "safety_margin", nonnegative=True)
     grown = tool.size + margin
     if (2 * grown[0] > extent.min()) if tool.kind == "sphere" else bool(np.any(2 * grown > extent)):
         raise _fail("safety_margin", f"the tool grown by the safety margin {margin:g} does not "
@@ -704,11 +729,17 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                  "obstacles": canon}
     if margin > 0:     # absent when 0: scenes without a margin keep their hashes
         canonical["safety_margin"] = margin
+    robot = None
+    if doc.get("robot") is not None:  # absent without a robot: those scenes keep their hashes
+        from antpath.geometry.robot.spec import parse_robot
+
+        robot = parse_robot(doc["robot"], load_robot=load_robot, load_mesh=load_mesh)
+        canonical["robot"] = robot.canonical
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
                             .encode()).hexdigest()
     return Scene(workspace_min=lo, workspace_max=hi, cells=cells, tool=tool,
                  connectivity=conn, obstacles=obstacles, content_hash=digest,
-                 safety_margin=margin)
+                 safety_margin=margin, robot=robot)
 
 
 def scene_to_doc(scene: Scene) -> dict[str, Any]:
@@ -748,4 +779,8 @@ def scene_to_doc(scene: Scene) -> dict[str, Any]:
                            "connectivity": scene.connectivity, "obstacles": obs}
     if scene.safety_margin > 0:
         out["safety_margin"] = scene.safety_margin
+    if scene.robot is not None:
+        from antpath.geometry.robot.spec import robot_to_doc
+
+        out["robot"] = robot_to_doc(scene.robot)
     return out

@@ -160,12 +160,12 @@ def _fail(where: str, message: str) -> SceneError:
 
 
 def _pose(doc: Any, where: str) -> tuple[F64, F64]:
-    from antpath.geometry.scene import _check_keys, _mapping, _vec3
+    from antpath.geometry.scene import as_mapping, as_vec3, check_keys
 
-    body = _mapping(doc, where)
-    _check_keys(body, ("position", "rotation_deg"), where)
-    return (_vec3(body.get("position", [0, 0, 0]), f"{where}.position"),
-            _vec3(body.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg"))
+    body = as_mapping(doc, where)
+    check_keys(body, ("position", "rotation_deg"), where)
+    return (as_vec3(body.get("position", [0, 0, 0]), f"{where}.position"),
+            as_vec3(body.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg"))
 
 
 def parse_robot(doc: Any, *, load_robot: RobotLoader | None,
@@ -194,10 +194,10 @@ def parse_robot(doc: Any, *, load_robot: RobotLoader | None,
     RobotError
         The loader's refusal (unknown model, not a serial 6-axis chain, missing meshes).
     """
-    from antpath.geometry.scene import _check_keys, _mapping, _number, _parse_mesh, _vec3
+    from antpath.geometry.scene import as_mapping, as_number, as_vec3, check_keys, parse_mesh_entry
 
-    body = _mapping(doc, where)
-    _check_keys(body, ROBOT_KEYS, where)
+    body = as_mapping(doc, where)
+    check_keys(body, ROBOT_KEYS, where)
     given = [k for k in _SOURCE_KEYS if k in body]
     if len(given) != 1:
         raise _fail(where, "needs exactly one of 'model' (a built-in robot), 'urdf' (a URDF "
@@ -209,23 +209,23 @@ def parse_robot(doc: Any, *, load_robot: RobotLoader | None,
         raise _fail(f"{where}.{key}", "must be a non-empty string")
     base_p, base_r = _pose(body.get("base", {}), f"{where}.base")
     tcp_p, tcp_r = _pose(body.get("tcp", {}), f"{where}.tcp")
-    orient = _mapping(body.get("orientation", {}), f"{where}.orientation")
-    _check_keys(orient, ("rotation_deg", "spin", "tilt_deg"), f"{where}.orientation")
-    rot = _vec3(orient.get("rotation_deg", [180, 0, 0]), f"{where}.orientation.rotation_deg")
+    orient = as_mapping(body.get("orientation", {}), f"{where}.orientation")
+    check_keys(orient, ("rotation_deg", "spin", "tilt_deg"), f"{where}.orientation")
+    rot = as_vec3(orient.get("rotation_deg", [180, 0, 0]), f"{where}.orientation.rotation_deg")
     spin = orient.get("spin", "fixed")
     if spin not in SPINS:
         raise _fail(f"{where}.orientation.spin", f"must be 'fixed' or 'free', got {spin!r}")
-    tilt = _number(orient.get("tilt_deg", 0.0), f"{where}.orientation.tilt_deg",
+    tilt = as_number(orient.get("tilt_deg", 0.0), f"{where}.orientation.tilt_deg",
                    nonnegative=True)
     if tilt >= 90.0:
         raise _fail(f"{where}.orientation.tilt_deg", f"must be below 90 degrees, got {tilt:g}")
     speed = None
     if body.get("tcp_speed") is not None:
-        speed = _number(body["tcp_speed"], f"{where}.tcp_speed", positive=True)
+        speed = as_number(body["tcp_speed"], f"{where}.tcp_speed", positive=True)
     tool = None
     mesh_canon: list[Any] = []
     if body.get("tool_mesh") is not None:
-        tool = _parse_mesh(_mapping(body["tool_mesh"], f"{where}.tool_mesh"),
+        tool = parse_mesh_entry(as_mapping(body["tool_mesh"], f"{where}.tool_mesh"),
                            f"{where}.tool_mesh", load_mesh, mesh_canon)
         if not math.isfinite(float(np.abs(np.asarray(tool.mesh.vertices)).max())):
             raise _fail(f"{where}.tool_mesh", "the tool mesh has non-finite coordinates")

@@ -19,6 +19,7 @@ import yaml
 
 from antpath.geometry.errors import RobotError
 from antpath.geometry.robot.model import MeshFiles, RobotModel, build_model
+from antpath.geometry.robot.spec import RobotLoader, RobotSource, content_digest
 
 # model name -> (folder under service/robots, URDF file name)
 BUILTIN: dict[str, tuple[str, str]] = {
@@ -128,3 +129,61 @@ def load_robot(model: str | None = None, *, urdf: Path | None = None) -> RobotMo
         raise RobotError("give either a built-in model name or a URDF path",
                          field="robot.model")
     return builtin_model(model) if model is not None else urdf_model(Path(urdf))  # type: ignore[arg-type]
+
+
+def _recording(files: MeshFiles, seen: dict[str, bytes]) -> MeshFiles:
+    """``files`` that remembers every file it served (for the model's content digest)."""
+
+    def read(name: str) -> bytes:
+        data = files(name)
+        seen[name] = data
+        return data
+
+    return read
+
+
+def file_robot_loader(base: Path) -> RobotLoader:
+    """A ``load_robot`` callback for :func:`antpath.geometry.scene.parse_scene` (CLI, facade).
+
+    ``model`` names a built-in robot; ``urdf`` a URDF file relative to ``base`` (the scene
+    file's folder), its meshes relative to the URDF. ``robot_id`` (a robot stored by the
+    API's ``POST /robots``) is the API's: the server passes its own loader; here it is
+    refused with a one-line error.
+
+    Returns
+    -------
+    callable
+        ``load(robot_mapping, field_path) -> RobotSource``; the digest is
+        ``"builtin:<name>"`` or the sha256 of the URDF text and its mesh files.
+    """
+
+    def load(body: Any, field: str) -> RobotSource:
+        if "model" in body:
+            name = body["model"]
+            try:
+                return RobotSource(builtin_model(name), f"builtin:{name}")
+            except RobotError as exc:
+                raise RobotError(exc.message, field=field) from None
+        if "urdf" in body:
+            path = base / str(body["urdf"])
+            try:
+                text = path.read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as exc:
+                raise RobotError(f"cannot read the URDF {body['urdf']!r}: "
+                                 f"{getattr(exc, 'strerror', None) or exc}", field=field) \
+                    from None
+            side = path.parent / "joint_limits.yaml"
+            ltext = side.read_text(encoding="utf-8") if side.is_file() else None
+            seen: dict[str, bytes] = {}
+            try:
+                model = build_model(text, _recording(_folder_files(path.parent), seen),
+                                    limits=_limits(ltext, side.name))
+            except RobotError as exc:
+                raise RobotError(exc.message, field=field) from None
+            if ltext is not None:
+                seen["joint_limits.yaml"] = ltext.encode("utf-8")
+            return RobotSource(model, content_digest(text, seen))
+        raise RobotError("'robot_id' names a robot stored by the API (POST /robots); on the "
+                         "command line give 'model' or 'urdf'", field=field)
+
+    return load

@@ -58,8 +58,11 @@ def file_mesh_loader(base: Path):
 def load_scene_file(path: str | Path, *, max_cells: int | None = None,
                     max_memory: int | None = DEFAULT_MAX_MEMORY,
                     budget_for: str = "plan") -> Scene:
-    """Read and parse a scene file; mesh paths are relative to the file."""
+    """Read and parse a scene file; mesh and URDF paths are relative to the file."""
+    from antpath.service.storage.robots import file_robot_loader
+
     p = Path(path)
     doc = read_document(p)
-    return parse_scene(doc, load_mesh=file_mesh_loader(p.parent), max_cells=max_cells,
+    return parse_scene(doc, load_mesh=file_mesh_loader(p.parent),
+                       load_robot=file_robot_loader(p.parent), max_cells=max_cells,
                        max_memory=max_memory, budget_for=budget_for)
