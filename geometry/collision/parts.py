@@ -260,3 +260,11 @@ class _Mesh:
             out[np.unique(seg[idx[hit]])] = True
         return out
 
+
+def primitive_part(ob: Any, tool_kind: str, size: F64, tol: float) -> _Convex:
+    """The convex part of a box, sphere or cylinder obstacle for one tool shape.
+
+    Its ``code`` and ``prm`` feed :data:`geometry.collision.primitives.primitive_margin`
+    (``tool_kind="sphere"``, ``size=[0]``: the obstacle's own signed distance).
+    """
+    return _primitive(ob, tool_kind, size, tol)

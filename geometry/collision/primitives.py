@@ -68,6 +68,13 @@ def _prim_margin(code: int, prm: NDArray[np.float64], p: NDArray[np.float64]) ->
     return out
 
 
+#: ``primitive_margin(code, prm, p (M, 3)) -> (M,)``: the margin function of one primitive
+#: (a part's ``code`` and ``prm``, e.g. :func:`geometry.collision.parts.primitive_part`) at
+#: many points: for a sphere tool of radius 0 the exact signed distance (the public name
+#: of the compiled kernel, for the arm's link screening).
+primitive_margin = _prim_margin
+
+
 @nb.njit(cache=True)
 def _prim_at(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
              d: NDArray[np.float64], t: float) -> float:

@@ -163,6 +163,14 @@ class World:
 
     # ------------------------------------------------------------------ fast queries
 
+    @property
+    def meshes(self) -> tuple[_Mesh, ...]:
+        """The scene's mesh obstacles as prepared here, in document order.
+
+        Each has its triangles ``tris``, bounds ``lo``, ``hi`` and ``inside(points)``.
+        """
+        return tuple(self._meshes)
+
     def margins(self, p: F64) -> F64:
         """1-Lipschitz lower bound of the tool's clearance; > 0 proves the tool clear.
 

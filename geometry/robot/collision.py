@@ -34,8 +34,8 @@ from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
 from antpath.geometry.collision.certify import fcl_objects
-from antpath.geometry.collision.parts import _primitive
-from antpath.geometry.collision.primitives import _prim_margin
+from antpath.geometry.collision.parts import primitive_part
+from antpath.geometry.collision.primitives import primitive_margin
 from antpath.geometry.collision.world import World
 from antpath.geometry.errors import RobotError
 from antpath.geometry.robot.kinematics import IKSolutions, Kinematics, invert_pose
@@ -249,9 +249,9 @@ class _Field:
         self.prims = []
         for ob in scene.obstacles:
             if isinstance(ob, BoxObstacle | SphereObstacle | CylinderObstacle):
-                p = _primitive(ob, "sphere", np.zeros(1), 0.0)
+                p = primitive_part(ob, "sphere", np.zeros(1), 0.0)
                 self.prims.append((p.code, p.prm))
-        self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world._meshes]
+        self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world.meshes]
         self.markers = cKDTree(world.markers) if len(world.markers) else None
 
     def distance(self, p: F64, need: F64, *, exact: bool = True) -> F64:
@@ -265,7 +265,7 @@ class _Field:
         need = np.broadcast_to(np.asarray(need, np.float64), (len(p),))
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
-            np.minimum(out, _prim_margin(code, prm, p), out=out)
+            np.minimum(out, primitive_margin(code, prm, p), out=out)
         for mf in self.meshes:
             np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:
@@ -437,7 +437,7 @@ class ArmCollider:
                 objs.append(fcl.CollisionObject(model))
             self._fcl_bodies = objs
             # a point of every obstacle, to find an obstacle inside a body
-            pts = [mesh.tris[0, 0] for mesh in self.world._meshes]
+            pts = [mesh.tris[0, 0] for mesh in self.world.meshes]
             for ob in self.world.scene.obstacles:
                 if isinstance(ob, BoxObstacle):
                     pts.append((ob.min + ob.max) / 2)
@@ -497,7 +497,7 @@ class ArmCollider:
         """A body vertex lies inside an obstacle mesh, or an obstacle point inside the body."""
         v = self.surfaces[b][0]
         p0 = (pose[:3, :3] @ v[0] + pose[:3, 3])[None]
-        for mesh in self.world._meshes:
+        for mesh in self.world.meshes:
             if np.all((p0 >= mesh.lo) & (p0 <= mesh.hi)) and mesh.inside(p0)[0]:
                 return True
         if len(self._ob_points):
