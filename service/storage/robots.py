@@ -31,8 +31,9 @@ from antpath.geometry.robot.model import MeshFiles, RobotModel, build_model
 from antpath.geometry.robot.spec import RobotLoader, RobotSource, content_digest
 
 __all__ = ["BUILTIN", "BUILTIN_INFO", "LIMITS_KEY", "UrdfRobot", "builtin_model",
-           "builtin_source", "load_robot", "mesh_reference_path", "parse_limits",
-           "robot_loader", "source_from_files", "stored_source", "urdf_model", "urdf_source"]
+           "builtin_source", "file_robot_loader", "load_robot", "mesh_reference_path",
+           "parse_limits", "robot_loader", "source_from_files", "stored_source", "urdf_model",
+           "urdf_source"]
 
 # model name -> (folder under service/robots, URDF file name)
 BUILTIN: dict[str, tuple[str, str]] = {
@@ -313,3 +314,9 @@ def robot_loader(*, base_dir: Path | None = None, store: Any = None) -> RobotLoa
         raise RobotError("needs one of 'model', 'urdf' or 'robot_id'", field=field)
 
     return load
+
+
+def file_robot_loader(base: Path) -> RobotLoader:
+    """The :data:`RobotLoader` of the CLI and the facade: ``model`` or ``urdf`` (relative
+    to ``base``, the scene file's folder); ``robot_id`` is the API's and refused here."""
+    return robot_loader(base_dir=Path(base))
