@@ -34,6 +34,7 @@ from mcap.writer import CompressionType, Writer
 
 from antpath.aco.result import Observer
 from antpath.report import PlanReport
+from antpath.service.artifacts import robot_recording as arm
 from antpath.service.storage.resources import data_dir
 
 if TYPE_CHECKING:
@@ -307,13 +308,23 @@ def scene_document(scene: Scene) -> dict[str, Any]:
     return dict(scene_to_doc(scene))
 
 
+#: The ``obstacle`` index the recording gives the robot's ``tool_mesh``.
+TOOL_MESH_INDEX = -1
+
+
 def mesh_sources(scene: Scene) -> list[tuple[int, Any]]:
-    """``(obstacle index, MeshSource)`` for every mesh obstacle of a scene."""
+    """``(obstacle index, MeshSource)`` for every mesh obstacle of a scene, and the robot's
+    ``tool_mesh`` as index :data:`TOOL_MESH_INDEX`."""
     out = []
     for i, ob in enumerate(getattr(scene, "obstacles", ())):
         src = getattr(ob, "source", None)
         if src is not None and getattr(src, "data", None) is not None:
             out.append((i, src))
+    robot = getattr(scene, "robot", None)
+    tool = getattr(robot, "tool_mesh", None) if robot is not None else None
+    src = getattr(tool, "source", None)
+    if src is not None and getattr(src, "data", None) is not None:
+        out.append((TOOL_MESH_INDEX, src))  # the robot's tool body (robot.tool_mesh)
     return out
 
 
@@ -432,7 +443,12 @@ class PlanRecorder(Observer):
         w = self._writer
         w.start(profile=PROFILE, library=f"antpath {__version__}")
         schema_ids: dict[str, int] = {}  # one schema record per type, shared by channels
-        for topic, schema_name in TOPICS.items():
+        robot = getattr(self.scene, "robot", None)
+        topics = dict(TOPICS)
+        if robot is not None:
+            topics.update(arm.ROBOT_TOPICS)
+            self.counts.update(dict.fromkeys(arm.ROBOT_TOPICS, 0))
+        for topic, schema_name in topics.items():
             if schema_name not in schema_ids:
                 schema_ids[schema_name] = w.register_schema(schema_name, "jsonschema",
                                                             schema_bytes(schema_name))
@@ -460,13 +476,22 @@ class PlanRecorder(Observer):
             "step_ns": str(self.step_ns),
             "meshes": json.dumps(meshes),
         }
+        robot_files = arm.robot_attachments(robot) if robot is not None else []
+        if robot is not None:
+            meta["robot"] = json_bytes(arm.robot_manifest(robot, robot_files)).decode()
         w.add_metadata(METADATA_NAME, meta)
         for (_, src), m in zip(mesh_sources(self.scene), meshes, strict=True):
             w.add_attachment(create_time=0, log_time=self.start_ns, name=m["attachment"],
                              media_type=MEDIA_TYPES.get(m["file_type"],
                                                         "application/octet-stream"),
                              data=bytes(src.data))
+        for name, _, data in robot_files:
+            w.add_attachment(create_time=0, log_time=self.start_ns, name=name,
+                             media_type="application/octet-stream", data=data)
         self._write_scene()
+        if robot is not None:
+            self._write("/robot/links", {"deletions": [], "entities": arm.link_entities(
+                robot, self.start_ns, _entity)}, self.start_ns)
         self._write_grid()
         r = self.request
         targets = r.waypoints if r.waypoints is not None else r.points
@@ -638,6 +663,7 @@ class PlanRecorder(Observer):
             _entity(ns, "plan", lines=[_line(wp, _color(1.0, 0.85, 0.1, 1.0),
                                              self._thick * 1.2)],
                     metadata=_kv(length=doc.get("length"), order=doc.get("order", [])))]}, ns)
+        self._write_arm(doc, ns)
         self._result_written = True
         clearance = _num(doc.get("min_clearance"))
         self.log("info", f"done: length {float(doc.get('length') or 0.0):.6g} (grid path "
@@ -645,6 +671,21 @@ class PlanRecorder(Observer):
                          f"{len(wp)} path vertices, min clearance "
                          f"{'-' if clearance is None else format(clearance, '.3g')}")
         self._outcome("ok", "")
+
+
+    def _write_arm(self, doc: Mapping[str, Any], ns: int) -> None:
+        """The arm at every path vertex (``/robot/tf``), from the result's ``joints``,
+        stamped from ``ns`` on by :func:`robot_recording.vertex_times_s`."""
+        robot = getattr(self.scene, "robot", None)
+        joints = doc.get("joints")
+        if robot is None or not joints:
+            return
+        bodies, tcp = arm.link_frames(robot, joints)
+        times = arm.vertex_times_s(doc, len(bodies))
+        for k in range(len(bodies)):
+            t = ns + int(round(float(times[k]) * 1e9))
+            self._write(arm.TF_TOPIC, arm.frame_transforms(robot, bodies, tcp, k, _time(t),
+                                                           FRAME), t)
 
 
 def _attachment_name(index: int, name: str) -> str:

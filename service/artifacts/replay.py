@@ -41,7 +41,13 @@ from mcap.records import (
 from mcap.stream_reader import breakup_chunk
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
-from antpath.service.artifacts.recording import FORMAT, METADATA_NAME, OUTCOME_NAME
+from antpath.service.artifacts.recording import (
+    FORMAT,
+    METADATA_NAME,
+    OUTCOME_NAME,
+    TOOL_MESH_INDEX,
+)
+from antpath.service.artifacts.robot_recording import manifest_from_meta, recorded_robot_loader
 from antpath.service.errors import UserError
 
 __all__ = ["McapContents", "RunSummary", "VerifyReport", "compare_results", "read_mcap",
@@ -248,6 +254,7 @@ class RunSummary:
     grid_hash: str
     grid_cells: list[int]
     meshes: list[dict[str, Any]]
+    robot: dict[str, Any] | None
     status: str
     status_message: str
     result: dict[str, Any] | None
@@ -263,7 +270,7 @@ class RunSummary:
                 "antpath_version": self.antpath_version, "start_time": self.start_time,
                 "request": self.request, "scene": self.scene, "scene_hash": self.scene_hash,
                 "grid_hash": self.grid_hash, "grid_cells": self.grid_cells,
-                "meshes": self.meshes, "status": self.status,
+                "meshes": self.meshes, "robot": self.robot, "status": self.status,
                 "status_message": self.status_message, "result": self.result,
                 "legs": self.legs, "tsp": self.tsp, "counts": self.counts, "logs": self.logs,
                 "size": self.size}
@@ -345,9 +352,18 @@ def read_run(file: str | Path | bytes | IO[bytes]) -> RunSummary:
         start_time=meta.get("start_time", ""), request=request, scene=scene,
         scene_hash=meta.get("scene_hash", ""), grid_hash=meta.get("grid_hash", ""),
         grid_cells=json.loads(meta.get("grid_cells", "[]")), meshes=meshes,
+        robot=_robot_meta(meta),
         status=outcome.get("status", "unknown"), status_message=outcome.get("message", ""),
         result=result, legs=list(legs.values()), tsp=tsp, counts=counts, logs=logs,
         size=c.size, contents=c)
+
+
+def _robot_meta(meta: Mapping[str, str]) -> dict[str, Any] | None:
+    try:
+        return manifest_from_meta(meta)
+    except json.JSONDecodeError as exc:
+        raise UserError(f"metadata {METADATA_NAME}.robot is not valid JSON: {exc}",
+                        field="metadata") from None
 
 
 # ----------------------------------------------------------------------------- verify
@@ -370,6 +386,8 @@ def attachment_loader(summary: RunSummary):
         ref_name = ob.get("mesh") if isinstance(ob, Mapping) else None
         if ref_id in by_sha:
             entry = by_sha[ref_id]
+        elif (field_path or "").endswith("tool_mesh") and TOOL_MESH_INDEX in by_index:
+            entry = by_index[TOOL_MESH_INDEX]
         elif match and int(match.group(1)) in by_index:
             entry = by_index[int(match.group(1))]
         elif isinstance(ref_name, str) and len(by_name.get(Path(ref_name).name, [])) == 1:
@@ -399,6 +417,8 @@ def rebuild(summary: RunSummary, *, max_cells: int | None = None,
     from antpath.request import PlanRequest
 
     scene = parse_scene(summary.scene, load_mesh=attachment_loader(summary),
+                        load_robot=recorded_robot_loader(summary.robot,
+                                                         summary.contents.attachments),
                         max_cells=max_cells, max_memory=max_memory)
     world = World(scene)
     grid = build_grid(scene, world=world)
