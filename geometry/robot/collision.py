@@ -383,12 +383,44 @@ class ArmCollider:
         Screen
         """
         q = np.asarray(q, np.float64).reshape(-1, 6)
+        lb = self._sphere_bounds(q)
+        n = len(q)
+        k = np.argmin(lb, axis=1) if lb.shape[1] else np.zeros(n, np.int64)
+        low = lb[np.arange(n), k] if lb.shape[1] else np.full(n, np.inf)
+        return Screen(clear=low > self.margin, clearance=low,
+                      body=self._c_body[k] if lb.shape[1] else np.zeros(n, np.int64))
+
+    def body_bounds(self, q: F64) -> F64:
+        """Per body a lower bound of its clearance, from the screening's spheres.
+
+        Parameters
+        ----------
+        q : (N, 6) float64
+            Joint angles.
+
+        Returns
+        -------
+        (N, n_bodies) float64
+            The least sphere bound of each body (a coarse sphere's where it keeps more than
+            the margin, else its fine spheres'); ``inf`` for unchecked bodies. A valid lower
+            bound of the body's exact distance to the obstacles (the motion certificate
+            may use it in place of :meth:`clearances`).
+        """
+        q = np.asarray(q, np.float64).reshape(-1, 6)
+        lb = self._sphere_bounds(q)
+        out = np.full((len(q), self.n_bodies), np.inf)
+        for b in self.checked.tolist():
+            sel = self._c_body == b
+            if sel.any():
+                out[:, b] = lb[:, sel].min(axis=1)
+        return out
+
+    def _sphere_bounds(self, q: F64) -> F64:
+        """(N, S) lower bounds of the coarse spheres' clearances (fine where they fail)."""
         if len(q) > _CHUNK:
             # Strategy: chunks keep the per-sphere temporaries in cache
-            parts = [self.screen(q[i:i + _CHUNK]) for i in range(0, len(q), _CHUNK)]
-            return Screen(clear=np.concatenate([x.clear for x in parts]),
-                          clearance=np.concatenate([x.clearance for x in parts]),
-                          body=np.concatenate([x.body for x in parts]))
+            return np.concatenate([self._sphere_bounds(q[i:i + _CHUNK])
+                                   for i in range(0, len(q), _CHUNK)])
         n = len(q)
         poses = self.body_poses(q)
         # Strategy: coarse spheres of every configuration in one distance query; only the
@@ -415,10 +447,7 @@ class ArmCollider:
             least = np.full(len(bad), np.inf)
             np.minimum.at(least, pair, flb)
             lb[cfg, sph] = least
-        k = np.argmin(lb, axis=1) if lb.shape[1] else np.zeros(n, np.int64)
-        low = lb[np.arange(n), k] if lb.shape[1] else np.full(n, np.inf)
-        return Screen(clear=low > self.margin, clearance=low,
-                      body=self._c_body[k] if lb.shape[1] else np.zeros(n, np.int64))
+        return lb
 
     # ------------------------------------------------------------------ exact (FCL)
 

@@ -362,6 +362,42 @@ class Kinematics:
         return _Home(w=w, p=p, m=f[-1], c0=wrist, p2=p2, p3=p3, f0=f0,
                      up_sign=1.0 if up >= 0 else -1.0, analytic=analytic)
 
+    # ------------------------------------------------------------------ reach
+
+    def shoulder_reach(self, poses: F64) -> tuple[F64, float]:
+        """How far the wrist centre of TCP poses is from the shoulder, and the arm's reach.
+
+        Parameters
+        ----------
+        poses : (N, 4, 4) float64
+            TCP poses in the base frame.
+
+        Returns
+        -------
+        distance : (N,) float64
+            Distance of each pose's wrist centre from the shoulder (the point of axis 2,
+            turned by joint 1 towards the wrist centre), metres.
+        reach : float
+            The most that distance can be: upper arm plus forearm (axis 2 to axis 3 to
+            the wrist centre), metres.
+        """
+        h: _Home = self._home  # type: ignore[attr-defined]
+        flange = np.asarray(poses, np.float64).reshape(-1, 4, 4) @ self._tcp_inv  # type: ignore[attr-defined]
+        c0f = (invert_pose(h.m) @ np.append(h.c0, 1.0))[:3]
+        wc = np.einsum("nij,j->ni", flange[:, :3, :3], c0f) + flange[:, :3, 3]
+        w0, a0 = h.w[0], h.p[0]
+
+        def cyl(x: F64) -> tuple[F64, F64]:
+            r = x - a0
+            z = r @ w0
+            return np.linalg.norm(r - np.outer(z, w0), axis=1), z
+
+        rw, zw = cyl(wc)
+        r2, z2 = cyl(h.p2[None])
+        dist = np.hypot(rw - r2[0], zw - z2[0])
+        reach = float(np.linalg.norm(h.p3 - h.p2) + np.linalg.norm(h.c0 - h.p3))
+        return dist, reach
+
     # ------------------------------------------------------------------ flags
 
     def flags(self, q: F64) -> B:

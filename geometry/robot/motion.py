@@ -35,7 +35,7 @@ from antpath.geometry.robot.kinematics import UNREACHABLE, Kinematics
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 
 __all__ = ["MotionBound", "MotionCertificate", "certify_joint_motion", "certify_linear_motion",
-           "certify_path"]
+           "certify_path", "interpolate_poses"]
 
 F64 = NDArray[np.float64]
 #: Per-body clearances of configurations: (M, 6) -> (M, n_bodies), ``inf`` for bodies not
@@ -231,8 +231,11 @@ def certify_joint_motion(q0: F64, q1: F64, clearances: Clearances, bound: Motion
                         clearances, bound, margin=margin, max_samples=max_samples)
 
 
-def _interpolate_poses(t0: F64, t1: F64, s: F64) -> F64:
-    """Poses along the straight line (position) and the shortest rotation (slerp)."""
+def interpolate_poses(t0: F64, t1: F64, s: F64) -> F64:
+    """Poses along the straight line (position) and the shortest rotation (slerp).
+
+    ``t0``, ``t1`` (4, 4) float64, ``s`` (M,) in [0, 1] -> (M, 4, 4) float64.
+    """
     from scipy.spatial.transform import Rotation, Slerp
 
     rots = Rotation.from_matrix(np.stack([t0[:3, :3], t1[:3, :3]]))
@@ -282,7 +285,7 @@ def certify_linear_motion(kin: Kinematics, start: F64, pose0: F64, pose1: F64,
     # Strategy: refine the whole sample set at once: IK of every midpoint in one call,
     # keep the branch by taking the solution nearest the linear midpoint.
     while True:
-        poses = _interpolate_poses(pose0, pose1, s)
+        poses = interpolate_poses(pose0, pose1, s)
         sol = kin.inverse(poses, reference=start)
         qs = np.empty((len(s), N_JOINTS))
         prev = start
@@ -297,7 +300,7 @@ def certify_linear_motion(kin: Kinematics, start: F64, pose0: F64, pose1: F64,
             qs[i] = cand[pick]
             prev = qs[i]
         mids = (s[:-1] + s[1:]) / 2
-        msol = kin.inverse(_interpolate_poses(pose0, pose1, mids), reference=start)
+        msol = kin.inverse(interpolate_poses(pose0, pose1, mids), reference=start)
         lin = (qs[:-1] + qs[1:]) / 2
         cand = msol.q + 2 * np.pi * np.round((lin[:, None] - msol.q) / (2 * np.pi))
         dev = np.nanmin(np.abs(cand - lin[:, None]).max(axis=2), axis=1)
