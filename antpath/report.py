@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import (
+    TYPE_CHECKING,
     Any,
     NotRequired,  # pydantic reads their schema (3.11)
 )
@@ -27,7 +28,12 @@ from antpath.aco.result import PlanResult
 from antpath.geometry.collision import Certificate
 from antpath.request import PlanRequest
 
-__all__ = ["LegDoc", "PlanDoc", "PlanReport"]
+if TYPE_CHECKING:
+    from antpath.geometry.robot.arm import ArmPath
+    from antpath.geometry.robot.spec import RobotSpec
+
+__all__ = ["ConfigurationDoc", "LegDoc", "PlanDoc", "PlanReport", "RobotChecksDoc",
+           "RobotDoc"]
 
 LegDoc = TypedDict("LegDoc", {
     "from": int, "to": int, "length": float, "grid_length": float, "optimum": float,
@@ -51,6 +57,43 @@ points
 history
     Best length per colony (the paper's Ddiag; null where no ant arrived).
 """
+
+
+class RobotDoc(TypedDict):
+    """The arm a plan is for (``robot`` of a plan with a robot)."""
+
+    model: str
+    """The built-in model (``khi-rs013n``), else the URDF's robot name."""
+    joint_names: list[str]
+    """The six revolute joints, base to flange."""
+    base: list[list[float]]
+    """The base link's pose in the scene, 4x4 (metres)."""
+    tcp: list[list[float]]
+    """The tool centre point in the flange frame, 4x4 (metres)."""
+
+
+class ConfigurationDoc(TypedDict):
+    """The IK branch of a configuration (the controllers' configuration bits)."""
+
+    shoulder: bool
+    """front: the wrist centre in front of axis 1 (docs/robot.md)."""
+    elbow: bool
+    """up: the elbow above the shoulder-wrist line (front shoulder)."""
+    wrist: bool
+    """flip: sin(q5) < 0."""
+
+
+class RobotChecksDoc(TypedDict):
+    """What the arm's certificate checked."""
+
+    samples: int
+    """Configurations whose link clearances were computed."""
+    segments: int
+    """Motions certified (one per segment of the path)."""
+    seconds: float
+    """Wall time of the arm's search and certificates (replanning included)."""
+    replanned_legs: list[int]
+    """Legs (in visiting order, 0-based) planned again on the robot's movement points."""
 
 
 class PlanDoc(TypedDict):
@@ -106,6 +149,21 @@ class PlanDoc(TypedDict):
     """Wall time of plan, smoothing and certification."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
+    robot: NotRequired[RobotDoc]
+    """A scene with a robot: the arm (docs/robot.md)."""
+    joints: NotRequired[list[list[float]]]
+    """(P, 6) radians: the arm's configuration at each vertex of ``waypoints``."""
+    configuration: NotRequired[list[ConfigurationDoc]]
+    """Per vertex the configuration's branch flags."""
+    motions: NotRequired[list[str]]
+    """Per segment ``linear`` (the TCP follows the segment: LMOVE/LIN/MoveL) or ``joint``
+    (joint interpolation between the two vertices' joints)."""
+    spin_deg: NotRequired[list[float]]
+    """Per vertex the tool's turn about its own z from the requested orientation."""
+    min_link_clearance: NotRequired[float]
+    """Certified least clearance of every link and the tool mesh over the whole motion."""
+    robot_checks: NotRequired[RobotChecksDoc]
+    """What the arm's certificate checked."""
 
 
 def _finite(x: float) -> float | None:
@@ -131,6 +189,12 @@ class PlanReport:
         The scene's content hash (meshes' sha256 and placement).
     seconds : float
         Wall time of plan, smoothing and certification.
+    robot : RobotSpec or None
+        The scene's arm, when it has one.
+    arm : ArmPath or None
+        The arm's certified configurations along ``waypoints``.
+    robot_checks : dict or None
+        What the arm's certificate checked (:class:`RobotChecksDoc`).
     """
 
     result: PlanResult
@@ -139,6 +203,9 @@ class PlanReport:
     seed: int
     scene_hash: str
     seconds: float
+    robot: RobotSpec | None = None
+    arm: ArmPath | None = None
+    robot_checks: dict[str, Any] | None = None
 
     @property
     def waypoints(self) -> NDArray[np.float64]:
@@ -154,6 +221,26 @@ class PlanReport:
     def order(self) -> tuple[int, ...]:
         """0-based input waypoints in visiting order."""
         return tuple(int(i) for i in self.result.order)
+
+    @property
+    def joints(self) -> NDArray[np.float64] | None:
+        """(P, 6) float64 radians: the arm's configuration at each vertex (robot scenes)."""
+        return None if self.arm is None else self.arm.joints
+
+    @property
+    def motions(self) -> tuple[str, ...] | None:
+        """Per segment ``"linear"`` or ``"joint"`` (robot scenes)."""
+        return None if self.arm is None else self.arm.motions
+
+    @property
+    def spin_deg(self) -> NDArray[np.float64] | None:
+        """(P,) float64: the tool's spin at each vertex (robot scenes)."""
+        return None if self.arm is None else self.arm.spin_deg
+
+    @property
+    def min_link_clearance(self) -> float | None:
+        """Certified least clearance of the links and the tool mesh (robot scenes)."""
+        return None if self.arm is None else float(self.arm.min_link_clearance)
 
     @property
     def min_clearance(self) -> float:
@@ -210,4 +297,28 @@ class PlanReport:
             doc["notes"] = list(result.notes)
         if result.stage_seconds:
             doc["stage_seconds"] = {k: float(v) for k, v in result.stage_seconds.items()}
+        if self.robot is not None and self.arm is not None:
+            self._arm_doc(doc)
         return doc
+
+    def _arm_doc(self, doc: PlanDoc) -> None:
+        """The arm block (``robot`` ... ``robot_checks``), at the document's very end."""
+        spec, arm = self.robot, self.arm
+        assert spec is not None and arm is not None
+        model = spec.robot_model
+        doc["robot"] = {"model": spec.model or str(model.name),
+                        "joint_names": [str(j) for j in model.joint_names],
+                        "base": np.asarray(spec.base, np.float64).tolist(),
+                        "tcp": np.asarray(spec.tcp, np.float64).tolist()}
+        doc["joints"] = np.asarray(arm.joints, np.float64).tolist()
+        doc["configuration"] = [{"shoulder": bool(f[0]), "elbow": bool(f[1]),
+                                 "wrist": bool(f[2])} for f in np.asarray(arm.flags)]
+        doc["motions"] = [str(m) for m in arm.motions]
+        doc["spin_deg"] = [float(s) for s in arm.spin_deg]
+        doc["min_link_clearance"] = float(arm.min_link_clearance)
+        checks = self.robot_checks or {}
+        doc["robot_checks"] = {"samples": int(checks.get("samples", arm.samples)),
+                               "segments": int(checks.get("segments", len(arm.motions))),
+                               "seconds": float(checks.get("seconds", arm.seconds)),
+                               "replanned_legs": [int(k) for k in
+                                                  checks.get("replanned_legs", [])]}

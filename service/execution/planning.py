@@ -192,6 +192,13 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
     assert request.seed is not None
     t0 = time.perf_counter()
     world = world if world is not None else World(scene)
+    arm = None
+    if scene.robot is not None:  # the arm: its targets first (bad input before any search)
+        from antpath.service.execution.arm import arm_for, check_targets
+
+        arm = arm_for(scene, world)
+        check_targets(arm, grid, checked, "points" if request.points is not None
+                      else "waypoints")
     result = aco.solve(grid, checked, segment_free=world.segments_free,
                        rng=np.random.default_rng(request.seed), observer=observer)
     cert = world.certify(result.waypoints)
@@ -200,8 +207,16 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         a, b = result.waypoints[seg], result.waypoints[seg + 1]
         raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
                               "obstacle; this is a bug, please report it with the recording")
+    arm_path = robot_checks = None
+    if arm is not None:  # the arm's certificate: one stage
+        from antpath.service.execution.arm import follow_or_replan
+
+        result, cert, arm_path, robot_checks = follow_or_replan(
+            arm, scene, grid, world, checked, result, cert, seed=request.seed,
+            field="points" if request.points is not None else "waypoints")
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
-                      scene_hash=scene.content_hash, seconds=time.perf_counter() - t0)
+                      scene_hash=scene.content_hash, seconds=time.perf_counter() - t0,
+                      robot=scene.robot, arm=arm_path, robot_checks=robot_checks)
 
 
 class Tee:
