@@ -59,6 +59,7 @@ from antpath.service.execution.worker import (
 )
 from antpath.service.server.models import PlanIn, SceneIn, plan_request
 from antpath.service.server.problems import problem
+from antpath.service.storage.robots import robot_loader
 from antpath.service.storage.store import CANCEL_SHUTDOWN, PlanRow, SceneRow, Store, write_atomic
 
 log = logging.getLogger("antpath.jobs")
@@ -200,6 +201,7 @@ class Jobs:
         """Validate a scene, build (or reuse) its grid, store it; (row, created)."""
         doc = body.to_doc()
         scene = await asyncio.to_thread(parse_scene, doc, load_mesh=mesh_loader(self.store),
+                                        load_robot=robot_loader(store=self.store),
                                         max_cells=self.max_cells,
                                         max_memory=self.max_memory)
         sid = scene_id_of(scene.content_hash)
@@ -268,6 +270,7 @@ class Jobs:
     def _scene_payload(self, scene_row: SceneRow) -> Any:
         def load() -> tuple[Any, Grid]:
             scene = parse_scene(scene_row.doc, load_mesh=mesh_loader(self.store),
+                                load_robot=robot_loader(store=self.store),
                                 max_cells=None, max_memory=None)
             return scene, self.grid(scene_row.content_hash)
 

@@ -37,6 +37,7 @@ from antpath.request import PlanRequest
 from antpath.service.errors import DataLost, UserError
 from antpath.service.execution.planning import plan_report, solver_params
 from antpath.service.server.problems import from_exception, problem
+from antpath.service.storage.robots import robot_loader
 from antpath.service.storage.store import (
     CANCEL_SHUTDOWN,
     TMP_PREFIX,
@@ -130,7 +131,8 @@ def _stored_scene(store: Store, scene_id: str) -> tuple[Scene, Grid, Any]:
     cached = _SCENES.get(row.content_hash)
     if cached is not None:
         return cached
-    scene = parse_scene(row.doc, load_mesh=mesh_loader(store), max_cells=None,
+    scene = parse_scene(row.doc, load_mesh=mesh_loader(store),
+                        load_robot=robot_loader(store=store), max_cells=None,
                         max_memory=None)
     with open(store.grid_path(row.content_hash), "rb") as f:
         grid = load_npz(f)
@@ -172,7 +174,8 @@ def build_job(data_dir: str, doc: dict[str, Any], max_cells: int | None,
     """Parse the scene, build its grid and store it under its content hash (local pool)."""
     try:
         store = _store(data_dir)
-        scene = parse_scene(doc, load_mesh=mesh_loader(store), max_cells=max_cells,
+        scene = parse_scene(doc, load_mesh=mesh_loader(store),
+                            load_robot=robot_loader(store=store), max_cells=max_cells,
                             max_memory=max_memory)
         path = store.grid_path(scene.content_hash)
         grid = build_grid(scene)
