@@ -95,4 +95,16 @@ class FkOut(BaseModel):
                                                   "its position limits")
 
 
-__all__ = ["MAX_FK", "FkIn", "FkOut", "JointOut", "LinkOut", "RobotList", "RobotOut"]
+class RobotPointsOut(BaseModel):
+    """Which free cells of a robot scene the arm can serve (the robot's movement points)."""
+
+    scene_id: str
+    reasons: list[str] = Field(description="the statuses in order: ok, unreachable, "
+                                           "joint-limit, singular, arm-collision")
+    counts: dict[str, int] = Field(description="free cells per status")
+    points: dict[str, list[int]] = Field(description="per reason (not ok) the 1-based point "
+                                                     "numbers of the cells it blocks")
+
+
+__all__ = ["MAX_FK", "FkIn", "FkOut", "JointOut", "LinkOut", "RobotList", "RobotOut",
+           "RobotPointsOut"]

@@ -6,6 +6,7 @@ Layout under ``data_dir``::
     meshes/<sha256>.<ext>    uploaded meshes, byte for byte, stored once
     grids/<hash>.npz         grids, keyed by Scene.content_hash (the cache)
     grids/<hash>.pre.txt     the paper's pre-processor file, written on first request
+    grids/<hash>.robot.npy   robot scenes: each cell's movement point status for the arm
     runs/<plan id>.mcap      plan recordings
     robots/<sha256>/...      uploaded robots (a URDF and its meshes, unpacked), stored once
 
@@ -414,6 +415,10 @@ class Store:
 
     def pre_txt_path(self, content_hash: str) -> Path:
         return self._own(self.grids_dir / f"{content_hash}.pre.txt")
+
+    def robot_points_path(self, content_hash: str) -> Path:
+        """Each cell's robot movement point status (int8 ``.npy``), written on first request."""
+        return self._own(self.grids_dir / f"{content_hash}.robot.npy")
 
     # ------------------------------------------------------------------ scenes
 

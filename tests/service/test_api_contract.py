@@ -152,6 +152,13 @@ def test_every_robot_route_answers_as_the_spec_says(client: TestClient) -> None:
     fk = check(client.post(f"/robots/{rid}/fk", json={"joints": [[0.0] * 6]}), "POST")
     assert fk.status_code == 200
     check(client.post(f"/robots/{rid}/fk", json={"joints": []}), "POST")  # 422
+    from tests.service.test_api_robots import ROBOT_SCENE
+
+    scene = check(client.post("/scenes", json=ROBOT_SCENE), "POST").json()
+    check(client.get(f"/scenes/{scene['id']}/robot-points"), "GET")
+    plain = {k: v for k, v in ROBOT_SCENE.items() if k != "robot"}
+    other = check(client.post("/scenes", json=plain), "POST").json()
+    check(client.get(f"/scenes/{other['id']}/robot-points"), "GET")   # 409 problem
 
 
 def test_the_strict_check_catches_an_undeclared_field() -> None:

@@ -211,3 +211,60 @@ def test_scene_robot_entry_refuses_server_paths(client: TestClient) -> None:
     both = {**scene, "robot": {"model": "khi-rs013n", "robot_id": "x"}}
     r = client.post("/scenes", json=both)
     assert r.status_code == 422 and r.json()["field"] == "robot.model", r.json()
+
+
+ROBOT_SCENE = {"workspace": {"min": [-1.2, -1.2, 0.0], "max": [1.2, 1.2, 1.2]},
+               "pitch": 0.2, "tool": {"sphere": 0.02},
+               "obstacles": [{"box": {"min": [0.3, -0.1, 0.0], "max": [0.5, 0.1, 0.3]}}],
+               "robot": {"model": "khi-rs007n",
+                         "base": {"position": [0, 0, 0], "rotation_deg": [0, 0, 0]},
+                         "tcp": {"position": [0, 0, 0.1], "rotation_deg": [0, 0, 0]},
+                         "orientation": {"rotation_deg": [180, 0, 0], "spin": "free"}}}
+
+
+def test_robot_points_of_a_scene_by_reason(client: TestClient,
+                                           uploaded: dict[str, Any]) -> None:
+    r = client.post("/scenes", json=ROBOT_SCENE)
+    assert r.status_code in (200, 201), r.text
+    scene = r.json()
+    doc = client.get(f"/scenes/{scene['id']}/robot-points")
+    assert doc.status_code == 200, doc.text
+    out = doc.json()
+    assert out["reasons"] == ["ok", "unreachable", "joint-limit", "singular", "arm-collision"]
+    assert sum(out["counts"].values()) == scene["grid"]["free"]
+    assert out["counts"]["ok"] > 0 and out["counts"]["unreachable"] > 0
+    # an independent reach check: a cell whose centre is farther from the shoulder than
+    # the arm's whole length (joint origins and the TCP, summed) is never served
+    cells = scene["cells_xyz"]
+    lo, hi = np.array(ROBOT_SCENE["workspace"]["min"]), np.array(ROBOT_SCENE["workspace"]["max"])
+    pitch = (hi - lo) / cells
+    nx, _, nz = cells
+    far = []
+    for p in range(1, cells[0] * cells[1] * cells[2] + 1):
+        i = p - 1
+        c = lo + pitch * (np.array([i % nx, i // (nx * nz), (i // nx) % nz]) + 0.5)
+        if np.linalg.norm(c - [0, 0, 0.43]) > 1.2:
+            far.append(p)
+    served = set(range(1, cells[0] * cells[1] * cells[2] + 1)) - {
+        q for pts in out["points"].values() for q in pts}
+    assert far and not served & set(far)  # none of the far cells is served
+    assert set(far) & set(out["points"]["unreachable"])
+    # by uploaded robot id: the same robot, the same statuses
+    by_id = {**ROBOT_SCENE, "robot": {**ROBOT_SCENE["robot"], "model": None,
+                                      "robot_id": uploaded["id"]}}
+    del by_id["robot"]["model"]
+    r2 = client.post("/scenes", json=by_id)
+    assert r2.status_code in (200, 201), r2.text
+    out2 = client.get(f"/scenes/{r2.json()['id']}/robot-points").json()
+    assert out2["counts"] == out["counts"] and out2["points"] == out["points"]
+
+
+def test_robot_points_need_a_robot_and_robot_id_must_exist(client: TestClient) -> None:
+    plain = {k: v for k, v in ROBOT_SCENE.items() if k != "robot"}
+    scene = client.post("/scenes", json=plain).json()
+    r = client.get(f"/scenes/{scene['id']}/robot-points")
+    assert r.status_code == 409 and r.json()["field"] == "scene_id"
+    missing = {**plain, "robot": {"robot_id": "f" * 64}}
+    r = client.post("/scenes", json=missing)
+    assert r.status_code == 422 and r.json()["field"] == "robot.robot_id", r.json()
+    assert "no uploaded robot" in r.json()["detail"]

@@ -13,7 +13,7 @@ import numpy as np
 
 from antpath.geometry.robot.kinematics import Kinematics, pose_matrix
 from antpath.geometry.robot.model import RobotModel
-from antpath.service.errors import NotFound
+from antpath.service.errors import Conflict, NotFound
 from antpath.service.server.robot_models import (
     FkIn,
     FkOut,
@@ -21,6 +21,7 @@ from antpath.service.server.robot_models import (
     LinkOut,
     RobotList,
     RobotOut,
+    RobotPointsOut,
 )
 from antpath.service.storage.robots import (
     BUILTIN,
@@ -29,10 +30,10 @@ from antpath.service.storage.robots import (
     stored_source,
 )
 from antpath.service.storage.robotzip import read_robot_zip
-from antpath.service.storage.store import RobotRow, Store
+from antpath.service.storage.store import RobotRow, SceneRow, Store
 
 __all__ = ["ingest_robot", "link_index", "link_stl", "robot_fk", "robot_list", "robot_model",
-           "robot_out"]
+           "robot_out", "robot_points"]
 
 
 def robot_model(store: Store, robot_id: str) -> tuple[RobotModel, RobotRow | None]:
@@ -149,3 +150,57 @@ def robot_fk(robot_id: str, model: RobotModel, body: FkIn) -> FkOut:
     return FkOut(robot_id=robot_id, link_names=list(model.link_names),
                  poses=frames.tolist(), tcp=(frames[:, -1] @ tcp).tolist(),
                  within_limits=within.tolist())
+
+
+#: The status of a cell that is no movement point at all (an obstacle's or the tool's).
+BLOCKED = -1
+
+
+def _statuses(store: Store, jobs: Any, row: SceneRow) -> np.ndarray:
+    """(N,) int8 per cell: -1 blocked, else the index in ``POINT_REASONS`` (0: ok)."""
+    import io
+
+    from antpath.geometry.collision import World
+    from antpath.geometry.robot.arm import POINT_REASONS
+    from antpath.geometry.scene import parse_scene
+    from antpath.service.execution.arm import arm_for
+    from antpath.service.execution.worker import mesh_loader
+    from antpath.service.storage.robots import robot_loader
+    from antpath.service.storage.store import write_atomic
+
+    path = store.robot_points_path(row.content_hash)
+    if path.is_file():
+        return np.load(path, allow_pickle=False)
+    scene = parse_scene(row.doc, load_mesh=mesh_loader(store),
+                        load_robot=robot_loader(store=store), max_cells=None, max_memory=None)
+    if scene.robot is None:
+        raise Conflict(f"scene {row.id} has no robot", field="scene_id")
+    grid = jobs.grid(row.content_hash)
+    arm = arm_for(scene, World(scene))
+    status = np.full(grid.n_points, BLOCKED, np.int8)
+    free = np.flatnonzero(np.asarray(grid.obs) == 1)
+    pts = np.asarray(grid.points, np.float64)
+    # Strategy: the arm's batched screening, 4096 cells a call (the planner's own code)
+    for i in range(0, len(free), 4096):
+        status[free[i:i + 4096]] = arm.point_status(pts[free[i:i + 4096]])
+    assert int(status.max(initial=0)) < len(POINT_REASONS)
+
+    def write(f: Any) -> None:
+        buf = io.BytesIO()
+        np.save(buf, status, allow_pickle=False)
+        f.write(buf.getvalue())
+
+    write_atomic(path, write)
+    return status
+
+
+def robot_points(store: Store, jobs: Any, row: SceneRow) -> RobotPointsOut:
+    """Every free cell of a robot scene: a movement point for the arm, or why not."""
+    from antpath.geometry.robot.arm import POINT_REASONS
+
+    status = _statuses(store, jobs, row)
+    counts = {name: int(np.count_nonzero(status == i)) for i, name in enumerate(POINT_REASONS)}
+    points = {name: (np.flatnonzero(status == i) + 1).tolist()
+              for i, name in enumerate(POINT_REASONS) if i > 0}
+    return RobotPointsOut(scene_id=row.id, reasons=list(POINT_REASONS), counts=counts,
+                          points=points)

@@ -10,8 +10,10 @@ from fastapi.responses import FileResponse
 from antpath.service.errors import DataLost
 from antpath.service.server.api.deps import BINARY, IdPath, JobsDep, Limit, Offset, StoreDep
 from antpath.service.server.api.operations import pre_txt_file, scene_out
+from antpath.service.server.api.robot_operations import robot_points
 from antpath.service.server.models import SceneIn, SceneList, SceneOut
 from antpath.service.server.problems import openapi_responses
+from antpath.service.server.robot_models import RobotPointsOut
 
 scenes = APIRouter(prefix="/scenes", tags=["scenes"])
 
@@ -62,3 +64,13 @@ async def get_scene_pre_txt(store: StoreDep, jobs: JobsDep, scene_id: IdPath) ->
     path = await asyncio.to_thread(pre_txt_file, store, jobs, store.get_scene(scene_id))
     return FileResponse(path, media_type="text/plain; charset=us-ascii",
                         filename=f"{scene_id}.pre.txt")
+
+
+@scenes.get("/{scene_id}/robot-points", operation_id="get_scene_robot_points",
+            response_model=RobotPointsOut,
+            summary="The arm's movement points: every free cell, served or why not",
+            responses=openapi_responses(404, 409))
+async def get_scene_robot_points(store: StoreDep, jobs: JobsDep,
+                                 scene_id: IdPath) -> RobotPointsOut:
+    row = store.get_scene(scene_id)
+    return await asyncio.to_thread(robot_points, store, jobs, row)

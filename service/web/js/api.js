@@ -56,6 +56,11 @@ export const api = {
   replay(data) {
     return call('POST', '/runs/replay', { body: data, headers: { 'Content-Type': 'application/octet-stream' } });
   },
+  listRobots() { return call('GET', '/robots'); },
+  getRobot(id) { return call('GET', `/robots/${encodeURIComponent(id)}`); },
+  robotLink(url) { return call('GET', url, { raw: true }).then((r) => r.arrayBuffer()); },
+  robotFk(id, body) { return call('POST', `/robots/${encodeURIComponent(id)}/fk`, { json: body }); },
+  robotPoints(sceneId) { return call('GET', `/scenes/${sceneId}/robot-points`); },
   examples() { return call('GET', '/web/examples.json'); },
   exampleDoc(url) { return call('GET', url); },
   exampleFile(url) { return call('GET', url, { raw: true }).then((r) => r.arrayBuffer()); },

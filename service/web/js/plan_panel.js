@@ -2,6 +2,7 @@
 // result: path drawn (smoothed and grid path), visiting order, figures, legs, downloads.
 
 import { api, urls } from './api.js';
+import { Arm, ArmPlayer, robotIdOf } from './robot.js';
 import { $, el, num, fmtVec, showError, clearErrors, setStatus, sleep } from './util.js';
 
 const POLL_MS = 150;
@@ -16,6 +17,34 @@ export class PlanPanel {
     $('#plan-button').addEventListener('click', () => this.plan());
     $('#program-format').addEventListener('change', () => this.programLink());
     $('#cancel-button').addEventListener('click', () => this.cancel());
+    this.arm = new Arm(view);
+    this.player = new ArmPlayer(this.arm, { slider: $('#arm-vertex'), play: $('#arm-play'), label: $('#arm-state') });
+  }
+
+  // the arm of a robot plan: drawn at its first vertex, the slider and play to move it
+  async showArm(result, robot) {
+    const box = $('#arm-controls');
+    const has = !!(result.joints && result.joints.length);
+    box.hidden = !has;
+    delete document.body.dataset.armReady;
+    if (!has) { this.player.setPlan(null, null); return; }
+    const r = result.robot || {};
+    $('#result-robot').textContent = `${r.model || robotIdOf(robot) || '?'} · ${(result.configuration || [])
+      .slice(0, 1).map((c) => `${c.shoulder ? 'front' : 'rear'}/${c.elbow ? 'up' : 'down'}/${c.wrist ? 'flip' : 'noflip'}`)}`;
+    $('#result-link-clearance').textContent = num(result.min_link_clearance);
+    const motions = result.motions || [];
+    const joint = motions.filter((m) => m === 'joint').length;
+    $('#result-motions').textContent = `${motions.length - joint} linear, ${joint} joint`;
+    if (!robotIdOf(robot)) {
+      $('#arm-state').textContent = 'the arm of a URDF robot is not stored on this server: upload it (POST /robots) to see it';
+      return;
+    }
+    try {
+      await this.player.setPlan(result, robot);
+      document.body.dataset.armReady = '1';
+    } catch (exc) {
+      $('#arm-state').textContent = `the arm cannot be drawn: ${exc.detail || exc.message}`;
+    }
   }
 
   request(sceneId, waypoints) {
@@ -72,7 +101,8 @@ export class PlanPanel {
       plan = await api.getPlan(plan.id);
     }
     if (plan.status === 'done') {
-      this.showResult(plan.result, { planId: plan.id, lattice: this.scenes.lattice });
+      const robot = this.scenes.builtDoc ? JSON.parse(this.scenes.builtDoc).robot : null;
+      this.showResult(plan.result, { planId: plan.id, lattice: this.scenes.lattice, robot });
       setStatus(`plan ${plan.id.slice(0, 8)} done`);
     } else if (plan.status === 'failed') {
       this.showProblem(plan.error || { detail: 'the plan failed' });
@@ -123,7 +153,7 @@ export class PlanPanel {
   }
 
   // result: the plan's result document; planId null for a recording opened from a file
-  showResult(result, { planId = null, lattice = null, mcapUrl = null } = {}) {
+  showResult(result, { planId = null, lattice = null, mcapUrl = null, robot = null } = {}) {
     const legs = result.legs || [];
     const optimum = legs.reduce((s, l) => s + l.optimum, 0);
     const gap = optimum > 0 ? result.grid_length / optimum - 1 : 0;
@@ -169,6 +199,7 @@ export class PlanPanel {
       }
     }
     this.view.setPaths(result.waypoints, grid, closest);
+    this.showArm(result, robot);
     $('#plan-result').hidden = false;
     $('#plan-progress').value = 1;
     if (planId) document.body.dataset.planId = planId;

@@ -50,7 +50,7 @@ export class ReplayPanel {
       this.view.fit();
       const r = summary.result;
       if (r) {
-        this.plans.showResult(r, { lattice, mcapUrl: this.blobUrl });
+        this.plans.showResult(r, { lattice, mcapUrl: this.blobUrl, robot: summary.scene.robot || null });
       } else {
         this.view.setPaths(null, null);
         $('#plan-result').hidden = true;

@@ -42,6 +42,14 @@ export class ScenePanel {
     this.built = null;         // SceneOut of the last build
     this.builtDoc = null;      // JSON of the document it was built from
     this.lattice = null;
+    this.robots = [];          // GET /robots items
+    this.robotDoc = null;      // the robot entry of a loaded document (what the form does not edit)
+    this.robotsReady = api.listRobots().then((list) => {
+      this.robots = list.items;
+      for (const r of list.items) {
+        $('#robot-select').append(el('option', { value: r.id, text: r.kind === 'builtin' ? `${r.name} (${r.id})` : `${r.name} (uploaded ${r.id.slice(0, 8)})` }));
+      }
+    }).catch(() => {});
     this.wsEdited = false;
     this.uploading = null;
     this._key = 0;
@@ -55,6 +63,10 @@ export class ScenePanel {
     $('#build-scene').addEventListener('click', () => this.build().catch(() => {}));
     $('#fit-workspace').addEventListener('click', () => this.fitWorkspace());
     $('#show-blocked').addEventListener('change', () => this.showBlocked());
+    $('#show-robot-blocked').addEventListener('change', () => this.showRobotBlocked());
+    for (const id of ['robot-select', 'robot-base-x', 'robot-base-y', 'robot-base-z', 'robot-base-rz', 'robot-tcp-z', 'robot-spin']) {
+      $(`#${id}`).addEventListener('input', () => this.changed());
+    }
     for (const id of ['ws-min-x', 'ws-min-y', 'ws-min-z', 'ws-max-x', 'ws-max-y', 'ws-max-z']) {
       $(`#${id}`).addEventListener('input', () => { this.wsEdited = true; this.changed(); });
     }
@@ -101,7 +113,41 @@ export class ScenePanel {
       doc.obstacles.push({ mesh_id: m.id, position: m.position, rotation_deg: m.rotation_deg, scale: m.scale });
     }
     doc.obstacles.push(...this.primitives);
+    const robot = this.robotEntry();
+    if (robot) doc.robot = robot;
     return doc;
+  }
+
+  // the scene's robot entry from the form (and what a loaded document said beyond it)
+  robotEntry() {
+    const id = $('#robot-select').value;
+    if (!id) return null;
+    const known = this.robots.find((r) => r.id === id);
+    const prev = this.robotDoc || {};
+    const baseRot = [...(prev.base?.rotation_deg || [0, 0, 0])];
+    baseRot[2] = Number($('#robot-base-rz').value) || 0;
+    const tcp = { position: [...(prev.tcp?.position || [0, 0, 0])], rotation_deg: prev.tcp?.rotation_deg || [0, 0, 0] };
+    tcp.position[2] = Number($('#robot-tcp-z').value) || 0;
+    const orientation = { ...(prev.orientation || { rotation_deg: [180, 0, 0] }), spin: $('#robot-spin').checked ? 'free' : 'fixed' };
+    const out = { [known && known.kind === 'uploaded' ? 'robot_id' : 'model']: id,
+      base: { position: vec('robot-base'), rotation_deg: baseRot }, tcp, orientation };
+    for (const k of ['tool_mesh', 'tcp_speed']) if (prev[k] !== undefined) out[k] = prev[k];
+    return out;
+  }
+
+  async setRobotForm(robot) {
+    await this.robotsReady;
+    this.robotDoc = robot || null;
+    const id = robot ? (robot.model || robot.robot_id || '') : '';
+    if (id && ![...$('#robot-select').options].some((o) => o.value === id)) {
+      $('#robot-select').append(el('option', { value: id, text: id }));
+    }
+    $('#robot-select').value = id;
+    if (!robot) return;
+    setVec('robot-base', robot.base?.position || [0, 0, 0]);
+    $('#robot-base-rz').value = String((robot.base?.rotation_deg || [0, 0, 0])[2]);
+    $('#robot-tcp-z').value = String((robot.tcp?.position || [0, 0, 0])[2]);
+    $('#robot-spin').checked = (robot.orientation?.spin || 'fixed') === 'free';
   }
 
   get dirty() { return !this.built || JSON.stringify(this.document()) !== this.builtDoc; }
@@ -176,6 +222,7 @@ export class ScenePanel {
         }
       }
       this.setForm(doc);
+      await this.setRobotForm(doc.robot);
       this.renderMeshTable();
       this.changed();
       this.view.fit();
@@ -206,6 +253,8 @@ export class ScenePanel {
       }
     }
     this.setForm(doc);
+    // a URDF robot of a recording names a file this server cannot read: the tool alone here
+    await this.setRobotForm(doc.robot && !doc.robot.urdf ? doc.robot : null);
     this.renderMeshTable();
     this.changed();
   }
@@ -218,6 +267,8 @@ export class ScenePanel {
     this.lattice = null;
     $('#show-blocked').checked = false;
     this.view.setBlocked(null, 0);
+    $('#show-robot-blocked').checked = false;
+    this.view.setRobotBlocked(null, null);
     // a path belongs to the scene it was planned in
     this.view.setPaths(null, null);
     $('#plan-result').hidden = true;
@@ -340,6 +391,9 @@ export class ScenePanel {
       this.lattice = new Lattice(scene, occupancy(obs.data, scene.grid.cells));
       this.refreshView();
       this.showBlocked();
+      $('#robot-blocked-label').hidden = !doc.robot;
+      $('#show-robot-blocked').checked = false;
+      this.showRobotBlocked();
       setStatus('scene built');
       this.onBuilt?.(scene);
       return scene;
@@ -350,6 +404,27 @@ export class ScenePanel {
       throw exc;
     } finally {
       $('#build-scene').disabled = false;
+    }
+  }
+
+  // the free cells the arm cannot serve, coloured by reason (GET /scenes/{id}/robot-points)
+  async showRobotBlocked() {
+    const on = $('#show-robot-blocked').checked && this.built && this.lattice;
+    $('#robot-legend').hidden = !on;
+    if (!on) { this.view.setRobotBlocked(null, null); return; }
+    const sceneId = this.built.id;
+    setStatus('checking every free cell for the arm…', true);
+    try {
+      const doc = await api.robotPoints(sceneId);
+      if (!this.built || this.built.id !== sceneId || !$('#show-robot-blocked').checked) return;
+      this.view.setRobotBlocked(doc.points, this.lattice);
+      $('#robot-blocked-counts').textContent = `(${Object.entries(doc.counts).filter(([k]) => k !== 'ok')
+        .map(([k, n]) => `${k} ${n.toLocaleString()}`).join(', ')}; ${doc.counts.ok.toLocaleString()} served)`;
+      document.body.dataset.robotPoints = sceneId;
+      setStatus('arm movement points shown');
+    } catch (exc) {
+      showError('robot', exc.detail || exc.message, 'scene');
+      setStatus('');
     }
   }
 

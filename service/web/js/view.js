@@ -11,6 +11,9 @@ import { PLYLoader } from '../vendor/three/PLYLoader.js';
 const COLORS = { mesh: 0x8a94a6, primitive: 0x9aa5b8, workspace: 0x475467, plane: 0x1f6feb,
   blocked: 0xb42318, target: 0x0f172a, smooth: 0xe11d48, grid: 0x2563eb, minclear: 0xf59e0b,
   points: 0x1d2433 };
+// robot-blocked cells by reason (geometry.robot.arm.POINT_REASONS), as the legend says
+export const REASON_COLORS = { unreachable: 0x7c3aed, 'joint-limit': 0x0891b2, singular: 0xdb2777,
+  'arm-collision': 0xea580c };
 // the axis triad in the lower left corner (CSS pixels) and its arrows' colours: x, y, z
 const TRIAD_PX = 96;
 const AXES = [['x', [1, 0, 0], 0xd62728], ['y', [0, 1, 0], 0x2ca02c], ['z', [0, 0, 1], 0x1f5fd6]];
@@ -148,7 +151,7 @@ export class View {
     sun.position.set(0.6, -0.8, 1.5);
     this.scene.add(sun);
     this.layers = {};
-    for (const k of ['meshes', 'primitives', 'workspace', 'plane', 'blocked', 'targets', 'paths']) {
+    for (const k of ['meshes', 'primitives', 'workspace', 'plane', 'blocked', 'robotBlocked', 'targets', 'paths', 'robot']) {
       this.layers[k] = new THREE.Group();
       this.scene.add(this.layers[k]);
     }
@@ -351,6 +354,28 @@ export class View {
       g.setAttribute('position', new THREE.BufferAttribute(centres, 3));
       this.layers.blocked.add(new THREE.Points(g, new THREE.PointsMaterial({
         color: COLORS.blocked, size: pitch * 0.8, sizeAttenuation: true, transparent: true, opacity: 0.55 })));
+    }
+    this.render();
+  }
+
+  // free cells that are no movement point for the arm, one colour per reason:
+  // byReason {reason: [1-based point numbers]}, lattice places them (grid.js Lattice)
+  setRobotBlocked(byReason, lattice) {
+    this._clear('robotBlocked');
+    this.robotBlockedCounts = {};
+    if (byReason && lattice) {
+      const size = Math.min(...lattice.pitch) * 0.45;
+      const m = new THREE.Matrix4();
+      for (const [reason, points] of Object.entries(byReason)) {
+        const color = REASON_COLORS[reason];
+        if (color === undefined || !points.length) continue;
+        const cubes = new THREE.InstancedMesh(new THREE.BoxGeometry(size, size, size),
+          new THREE.MeshLambertMaterial({ color, transparent: true, opacity: 0.7 }), points.length);
+        points.forEach((p, i) => { const c = lattice.point(p); cubes.setMatrixAt(i, m.makeTranslation(c[0], c[1], c[2])); });
+        cubes.userData.reason = reason;
+        this.layers.robotBlocked.add(cubes);
+        this.robotBlockedCounts[reason] = points.length;
+      }
     }
     this.render();
   }
