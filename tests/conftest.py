@@ -9,6 +9,7 @@ from tests.helpers import PAPER
 #: not packaging") runs everything else in a few minutes; `make test` runs everything.
 MARKS = {
     "test_web.py": "browser",
+    "test_web_robot.py": "browser",
     "test_scale.py": "cluster",
     "test_packaging.py": "packaging",
     "test_path_safety.py": "slow",
