@@ -22,6 +22,9 @@ def build_robot_scene(s: Session) -> dict:
     s.tid("robot-select").select_option("khi-rs007n")
     s.page.locator("#robot-tcp-z").fill("0.1")
     s.page.locator("#robot-spin").check()
+    # a box beside the arm (primitives come with examples and recordings; set here directly)
+    s.page.evaluate("window.antpath.scenes.primitives.push({box: {min: [0.3, -0.1, 0.0], "
+                    "max: [0.5, 0.1, 0.3]}}); window.antpath.scenes.changed()")
     s.tid("build-scene").click()
     s.wait("document.body.dataset.sceneId && document.querySelector('#status')"
            ".textContent === 'scene built'")

@@ -364,13 +364,15 @@ export class View {
     this._clear('robotBlocked');
     this.robotBlockedCounts = {};
     if (byReason && lattice) {
-      const size = Math.min(...lattice.pitch) * 0.45;
       const m = new THREE.Matrix4();
       for (const [reason, points] of Object.entries(byReason)) {
         const color = REASON_COLORS[reason];
         if (color === undefined || !points.length) continue;
+        // unreachable cells are most of a workspace: smaller and fainter than the others
+        const far = reason === 'unreachable';
+        const size = Math.min(...lattice.pitch) * (far ? 0.25 : 0.45);
         const cubes = new THREE.InstancedMesh(new THREE.BoxGeometry(size, size, size),
-          new THREE.MeshLambertMaterial({ color, transparent: true, opacity: 0.7 }), points.length);
+          new THREE.MeshLambertMaterial({ color, transparent: true, opacity: far ? 0.35 : 0.8 }), points.length);
         points.forEach((p, i) => { const c = lattice.point(p); cubes.setMatrixAt(i, m.makeTranslation(c[0], c[1], c[2])); });
         cubes.userData.reason = reason;
         this.layers.robotBlocked.add(cubes);
