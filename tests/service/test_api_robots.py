@@ -268,3 +268,40 @@ def test_robot_points_need_a_robot_and_robot_id_must_exist(client: TestClient) -
     r = client.post("/scenes", json=missing)
     assert r.status_code == 422 and r.json()["field"] == "robot.robot_id", r.json()
     assert "no uploaded robot" in r.json()["detail"]
+
+
+def _wait(client: TestClient, plan_id: str, timeout: float = 300.0) -> dict[str, Any]:
+    import time
+
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        doc = client.get(f"/plans/{plan_id}").json()
+        if doc["status"] in ("done", "failed", "cancelled"):
+            return doc
+        time.sleep(0.1)
+    raise AssertionError(f"plan {plan_id} did not finish")
+
+
+@pytest.mark.slow
+def test_a_plan_for_an_uploaded_robot_is_recorded_and_verified_bit_for_bit(
+        client: TestClient, uploaded: dict[str, Any]) -> None:
+    from antpath.service.artifacts.replay import read_run
+
+    doc = {**ROBOT_SCENE, "robot": {k: v for k, v in ROBOT_SCENE["robot"].items()
+                                    if k != "model"} | {"robot_id": uploaded["id"]}}
+    scene = client.post("/scenes", json=doc).json()
+    r = client.post("/plans", json={"scene_id": scene["id"], "seed": 3,
+                                    "waypoints": [[0.5, 0.3, 0.5], [0.1, -0.5, 0.5]]})
+    assert r.status_code in (201, 202), r.text
+    plan = _wait(client, r.json()["id"])
+    assert plan["status"] == "done", plan["error"]
+    result = plan["result"]
+    assert len(result["joints"]) == len(result["waypoints"])
+    data = client.get(f"/runs/{plan['id']}.mcap").content
+    summary = read_run(data)
+    assert summary.robot["source"] == "urdf" and summary.robot["robot_id"] == uploaded["id"]
+    assert summary.counts["/robot/tf"] == len(result["waypoints"])
+    v = client.post("/runs/replay?verify=true", content=data,
+                    headers={"content-type": "application/octet-stream"})
+    assert v.status_code == 200, v.text
+    assert v.json()["verify"]["identical"], v.json()["verify"]["differences"]
