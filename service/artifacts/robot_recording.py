@@ -93,7 +93,8 @@ def robot_manifest(spec: Any, attachments: list[tuple[str, str, bytes]]) -> dict
 def _stl(vertices: Any, faces: Any) -> bytes:
     import trimesh
 
-    data = trimesh.Trimesh(vertices, faces, process=False).export(file_type="stl")
+    mesh: Any = trimesh.Trimesh(vertices, faces, process=False)
+    data = mesh.export(file_type="stl")
     return data if isinstance(data, bytes) else bytes(data)
 
 

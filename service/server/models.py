@@ -184,10 +184,10 @@ class PoseIn(_In):
 
 
 class OrientationIn(_In):
-    rotation_deg: Vec3 = Field((180.0, 0.0, 0.0), description="the tool frame in the scene "
-                                                              "(default: z straight down)")
-    spin: Literal["fixed", "free"] = Field("fixed", description="free: the planner may turn "
-                                                                "the tool about its z axis")
+    rotation_deg: Vec3 = Field(default=(180.0, 0.0, 0.0),
+                               description="the tool frame in the scene (default: z down)")
+    spin: Literal["fixed", "free"] = Field(
+        default="fixed", description="free: the planner may turn the tool about its z axis")
     tilt_deg: Annotated[float, Field(allow_inf_nan=False, ge=0, lt=90)] = 0.0
 
 

@@ -7,7 +7,11 @@ from __future__ import annotations
 import httpx
 import numpy as np
 
-from tests.service.test_web import Session, browser, server, session  # noqa: F401 - fixtures
+from tests.service import test_web as web
+
+# the browser, the server and the page of test_web.py (its fixtures, shared)
+browser, server, session = web.browser, web.server, web.session
+Session = web.Session
 
 TARGETS = [[0.5, 0.3, 0.5], [0.1, -0.5, 0.5], [-0.4, -0.3, 0.3]]
 

@@ -126,7 +126,8 @@ def _stl(model: RobotModel, body: int) -> bytes:
     import trimesh
 
     b = model.bodies[body]
-    data = trimesh.Trimesh(b.vertices, b.faces, process=False).export(file_type="stl")
+    mesh: Any = trimesh.Trimesh(b.vertices, b.faces, process=False)
+    data = mesh.export(file_type="stl")
     return data if isinstance(data, bytes) else bytes(data)
 
 
