@@ -45,7 +45,9 @@ def test_operation_ids_are_stable() -> None:
                    "get_scene_pre_txt", "create_plan", "list_plans", "get_plan",
                    "cancel_plan", "get_plan_waypoints_txt", "get_plan_waypoints_csv",
                    "get_plan_program",
-                   "get_run_recording", "list_runs", "replay_run", "healthz", "version"}
+                   "get_run_recording", "list_runs", "replay_run", "healthz", "version",
+                   "list_robots", "upload_robot", "get_robot", "get_robot_link",
+                   "robot_forward_kinematics", "get_scene_robot_points"}
 
 
 @schema.parametrize()

@@ -79,3 +79,26 @@ def test_the_arm_at_every_vertex_played_and_its_blocked_cells(session: Session) 
     assert shown.get("unreachable", 0) > 0
     blocked = s.shot("robot-blocked")
     assert np.abs(blocked - last).mean() > 0.2, "the robot-blocked cells did not show"
+
+
+def test_a_recorded_robot_plan_opens_with_its_arm(session: Session, server: str,
+                                                   tmp_path) -> None:
+    s = session
+    doc = {"workspace": {"min": [-1.2, -1.2, 0.0], "max": [1.2, 1.2, 1.2]}, "pitch": 0.2,
+           "tool": {"sphere": 0.02},
+           "obstacles": [{"box": {"min": [0.3, -0.1, 0.0], "max": [0.5, 0.1, 0.3]}}],
+           "robot": {"model": "khi-rs007n", "tcp": {"position": [0, 0, 0.1]},
+                     "orientation": {"rotation_deg": [180, 0, 0], "spin": "free"}}}
+    scene = httpx.post(f"{server}/scenes", json=doc, timeout=120).json()
+    plan = httpx.post(f"{server}/plans", params={"wait": 240}, timeout=300,
+                      json={"scene_id": scene["id"], "waypoints": TARGETS[:2], "seed": 2}).json()
+    assert plan["status"] == "done", plan
+    run = tmp_path / "robot.mcap"
+    run.write_bytes(httpx.get(f"{server}/runs/{plan['id']}.mcap").content)
+    s.tid("replay-input").set_input_files(str(run))
+    s.wait("document.body.dataset.replay === 'ok' && document.body.dataset.armReady")
+    assert s.tid("robot-select").input_value() == "khi-rs007n"
+    n = len(plan["result"]["joints"])
+    assert s.page.locator("#arm-vertex").get_attribute("max") == str(n - 1)
+    assert s.page.evaluate("window.antpath.plans.arm.bodies.every((g) => g.visible)")
+    s.shot("recorded-arm")
