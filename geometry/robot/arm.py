@@ -50,7 +50,6 @@ from antpath.geometry.robot.motion import (
     MotionCertificate,
     certify_joint_motion,
     certify_linear_motion,
-    interpolate_poses,
 )
 from antpath.geometry.robot.spec import RobotSpec
 
@@ -434,8 +433,8 @@ class Arm:
         lo, hi = self.kin.model.lower, self.kin.model.upper
         if np.any(qs < lo - 1e-9) or np.any(qs > hi + 1e-9):
             return "joint-limit"
-        s = np.linspace(0.0, 1.0, len(qs))
-        sol = self.kin.inverse(interpolate_poses(pose0, pose1, s), reference=qs)
+        # the samples' own poses (they lie on the line): their IK must give them back
+        sol = self.kin.inverse(self.kin.tcp_pose(qs), reference=qs)
         st = sol.status[:, slot]
         qb = sol.q[:, slot]
         same = np.all(np.abs(np.angle(np.exp(1j * (qb - qs)))) < 1e-5, axis=1)

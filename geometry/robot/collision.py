@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
+from antpath.geometry._threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
 from antpath.geometry.collision.parts import primitive_part
 from antpath.geometry.collision.primitives import primitive_margin
@@ -265,7 +266,8 @@ class _Field:
         need = np.broadcast_to(np.asarray(need, np.float64), (len(p),))
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
-            np.minimum(out, primitive_margin(code, prm, p), out=out)
+            with threads_for(50.0 * len(p)):
+                np.minimum(out, primitive_margin(code, prm, p), out=out)
         for mf in self.meshes:
             np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from antpath.geometry._threads import threads_for
 from antpath.geometry.robot._ik_kernel import ik_spherical
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 
@@ -435,10 +436,12 @@ class Kinematics:
         if self.analytic:
             h: _Home = self._home  # type: ignore[attr-defined]
             c0f = (invert_pose(h.m) @ np.append(h.c0, 1.0))[:3]
-            q, exists, within, meas, flags = ik_spherical(
-                np.ascontiguousarray(flange), np.ascontiguousarray(ref, np.float64), h.w,
-                h.p[0], c0f, h.c0, h.p2, h.p3, h.f0, h.up_sign,
-                np.ascontiguousarray(h.m[:3, :3]), self.model.lower, self.model.upper)
+            # about 10 us of serial work a pose: small batches stay on this thread
+            with threads_for(1e4 * n):
+                q, exists, within, meas, flags = ik_spherical(
+                    np.ascontiguousarray(flange), np.ascontiguousarray(ref, np.float64), h.w,
+                    h.p[0], c0f, h.c0, h.p2, h.p3, h.f0, h.up_sign,
+                    np.ascontiguousarray(h.m[:3, :3]), self.model.lower, self.model.upper)
             return self._solutions(q, exists, within, meas, flags)
         q, exists, meas = self._numeric(flange, ref)
         return self._finish(q, exists, meas, ref)
