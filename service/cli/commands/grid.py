@@ -100,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
             write_pre_txt(grid, f)
     stats = {"content_hash": grid.content_hash, "cells_xyz": list(grid.cells),
              "connectivity": grid.connectivity, **grid.stats}
+    if scene.robot is not None:
+        stats["robot_points"] = _robot_points(scene, grid, terminal or args.progress)
     if args.json:
         json.dump(stats, sys.stdout)
         sys.stdout.write("\n")
@@ -112,4 +114,36 @@ def run(args: argparse.Namespace) -> int:
             print(f"mesh {m['name']}: {m['triangles']} triangles ({m['dropped_degenerate']} "
                   f"degenerate and {m['dropped_duplicate']} repeated dropped, "
                   f"{m['cap_triangles']} added to close holes), {m['shells']} shells")
+        if "robot_points" in stats:
+            rp = stats["robot_points"]
+            print(f"robot movement points ({scene.robot.label}): " + ", ".join(
+                f"{k} {v}" for k, v in rp["counts"].items()) + f" ({rp['seconds']:.2f} s)")
     return 0
+
+
+def _robot_points(scene: Any, grid: Any, progress: bool) -> dict[str, Any]:
+    """Every free cell's robot movement point status, counted by reason (with progress)."""
+    import time
+
+    from antpath.geometry.collision import World
+    from antpath.service.execution.arm import arm_for, point_counts
+
+    t0 = time.perf_counter()
+    arm = arm_for(scene, World(scene))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(grid.stats.get("free", 0)), desc="robot points", unit="cell",
+                   file=sys.stderr, dynamic_ncols=True)
+
+    def step(done: int, total: int) -> None:
+        if bar is not None:
+            bar.update(done - bar.n)
+
+    try:
+        counts = point_counts(arm, grid, progress=step)
+    finally:
+        if bar is not None:
+            bar.close()
+    return {"counts": counts, "seconds": time.perf_counter() - t0}
