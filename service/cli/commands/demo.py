@@ -2,7 +2,9 @@
 
 Runs, with fixed seeds: the Kawasaki RS010N box workspace with three obstacles and four
 targets (the paper's section 3 and Figure 11; ``examples/rs010n.json``) in manual and auto
-mode, a scene with real KHI CAD meshes (``examples/workcell.json``), and the paper's own
+mode, a scene with real KHI CAD meshes (``examples/workcell.json``), the RS013N arm placed
+before the cart with eight targets, planned for the arm too (``examples/rs013n.json``,
+issue 24), and the paper's own
 75-point space (``examples/paper75.json``, points 1, 50, 5, 25, preset paper; Figure 8) in
 both modes. Prints a table of waypoints and lengths with the gap to the grid optimum and
 writes the waypoint txt files, the MCAP recordings and the pictures into ``--out``.
@@ -34,6 +36,12 @@ RS010N_TARGETS = ((0.425, -0.325, 0.325), (0.925, -0.325, 0.275), (0.875, 0.475,
 #: round it), then over the RS007N base.
 WORKCELL_TARGETS = ((-0.4125, 0.0125, 0.1125), (0.4125, 0.0125, 0.1125),
                     (0.3625, -0.3875, 0.2875))
+#: Eight targets for the RS013N placed before the cart (``examples/rs013n.json``, the
+#: paper's Figure 11 with a real arm): the cart's top corners, beyond it, beside the RS007N
+#: base, in front and above; the tool points down, its spin free.
+RS013N_TARGETS = ((-0.2, -0.05, 0.35), (0.2, -0.05, 0.35), (0.2, 0.25, 0.35),
+                  (-0.2, 0.25, 0.35), (0.0, 0.45, 0.2), (0.4, 0.0, 0.15),
+                  (-0.15, -0.35, 0.2), (0.0, 0.1, 0.55))
 
 
 @dataclass(frozen=True)
@@ -61,6 +69,12 @@ RUNS: tuple[DemoRun, ...] = (
             units="m"),
     DemoRun("workcell-manual", "workcell.json", "KHI work cell: cart and RS007N base (CAD)",
             PlanRequest(waypoints=WORKCELL_TARGETS, mode="manual", preset="default", seed=7),
+            units="m"),
+    DemoRun("rs013n-manual", "rs013n.json", "RS013N before the cart: the arm planned too",
+            PlanRequest(waypoints=RS013N_TARGETS, mode="manual", preset="default", seed=5),
+            units="m"),
+    DemoRun("rs013n-auto", "rs013n.json", "RS013N before the cart: the arm planned too",
+            PlanRequest(waypoints=RS013N_TARGETS, mode="auto", preset="default", seed=5),
             units="m"),
     DemoRun("paper75-manual", "paper75.json", "The paper's 75-point space (Figure 8a)",
             PlanRequest(points=(1, 50, 5, 25), mode="manual", preset="paper", seed=3)),
