@@ -161,7 +161,7 @@ def test_dense_replay_finds_no_contact_and_no_joint_beyond_limits(planned):
         assert deep.valid[0].any()
         world.set(deep.q[0][deep.valid[0]][0])
         assert world.contacts()
-        q, p = report.joints, report.waypoints
+        q = report.joints
         for i, motion in enumerate(report.motions):
             s = np.linspace(0.0, 1.0, 12)
             if motion == "joint":

@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"mesh {m['name']}: {m['triangles']} triangles ({m['dropped_degenerate']} "
                   f"degenerate and {m['dropped_duplicate']} repeated dropped, "
                   f"{m['cap_triangles']} added to close holes), {m['shells']} shells")
-        if "robot_points" in stats:
+        if "robot_points" in stats and scene.robot is not None:
             rp = stats["robot_points"]
             print(f"robot movement points ({scene.robot.label}): " + ", ".join(
                 f"{k} {v}" for k, v in rp["counts"].items()) + f" ({rp['seconds']:.2f} s)")
