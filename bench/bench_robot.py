@@ -51,7 +51,99 @@ def _scene(model_name: str = "khi-rs013n") -> tuple[Any, Any, np.ndarray]:
     return scene, World(scene), base
 
 
-def run(*, quick: bool = False, runs: int = 5) -> Section:
+def run_plan(*, quick: bool = False, runs: int = 3) -> Section:
+    """The RS013N workcell example planned with the arm (issue 24's targets).
+
+    First plan: a fresh scene, grid, collision world and arm (the arm's cache cleared),
+    then the plan (8 targets, manual, then auto); second plan: the same scene again.
+    Anchor: the same plans without the ``robot`` entry (the tool alone), same process.
+    """
+    import json
+
+    from antpath.geometry.collision import World
+    from antpath.geometry.grid import build_grid
+    from antpath.geometry.scene import parse_scene
+    from antpath.request import PlanRequest
+    from antpath.service.cli.commands.demo import RS013N_TARGETS
+    from antpath.service.execution import arm as arm_stage
+    from antpath.service.execution.planning import plan_report
+    from antpath.service.storage.robots import file_robot_loader
+    from antpath.service.storage.scenefile import file_mesh_loader
+
+    path = ROOT / "service" / "examples" / "rs013n.json"
+    doc = json.loads(path.read_text())
+    alone = {k: v for k, v in doc.items() if k != "robot"}
+    runs = 1 if quick else max(1, min(runs, 3))
+
+    def load(d: dict[str, Any]) -> Any:
+        return parse_scene(d, load_mesh=file_mesh_loader(path.parent),
+                           load_robot=file_robot_loader(path.parent))
+
+    rows, figures = [], {}
+    for mode in ("manual", "auto"):
+        req = PlanRequest(waypoints=RS013N_TARGETS, mode=mode, preset="default", seed=5)
+        first, second, anchor, points = [], [], [], []
+        report = None
+        for _ in range(runs):
+            arm_stage._ARMS.clear()  # noqa: SLF001 - a cold arm for the first plan
+            t = time.perf_counter()
+            scene = load(doc)
+            world = World(scene)
+            grid = build_grid(scene, world=world)
+            report = plan_report(scene, grid, req, world=world)
+            first.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            report = plan_report(scene, grid, req, world=world)
+            second.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            s0 = load(alone)
+            w0 = World(s0)
+            plan_report(s0, build_grid(s0, world=w0), req, world=w0)
+            anchor.append(time.perf_counter() - t)
+        assert report is not None and report.arm is not None
+        checks = report.robot_checks or {}
+        f1, f2, fa = median(first), median(second), median(anchor)
+        figures[mode] = (f1, f2)
+        rows.append([mode, f"{f1:.2f} s", f"{f2:.2f} s", f"{fa:.2f} s", f"{f1 / fa:.2f}x",
+                     str(len(report.waypoints)), f"{checks.get('seconds', 0.0):.2f} s",
+                     str(checks.get("samples", 0)), str(checks.get("replanned_legs", [])),
+                     f"{report.arm.min_link_clearance * 1000:.2f} mm",
+                     ", ".join(sorted(set(report.arm.motions)))])
+    # every free cell's robot movement point status (what `antpath grid --json` reports)
+    scene = load(doc)
+    world = World(scene)
+    grid = build_grid(scene, world=world)
+    t = time.perf_counter()
+    counts = arm_stage.point_counts(arm_stage.arm_for(scene, world), grid)
+    t_points = time.perf_counter() - t
+    free = sum(counts.values())
+    sec = Section("robot_plan", "The arm planned: the RS013N workcell example (issue 24)")
+    sec.add("Scene `service/examples/rs013n.json` (the RS013N placed before the cart, a tool "
+            "shaft as `tool_mesh`, spin free; 40 x 40 x 28 cells of 25 mm), the 8 targets of "
+            "`antpath demo` (`RS013N_TARGETS`), seed 5, preset default. `first plan`: "
+            "scene, grid, collision world, the arm (sphere cover, distance grids) and the "
+            "plan, from nothing; `second plan`: the same request again on the same scene "
+            "(the arm cached). Anchor: the first plan of the same scene without its `robot` "
+            f"entry (the tool alone), same process. Medians of {runs} runs.\n\n" + table(
+                ["mode", "first plan", "second plan", "anchor (tool alone)", "ratio",
+                 "vertices", "arm stage", "samples", "replanned legs", "min link clearance",
+                 "motions"], rows))
+    sec.add(f"Every free cell's robot movement point status (`antpath grid --json` with a "
+            f"robot; not part of a plan, which evaluates cells only in bands around a leg "
+            f"the arm cannot follow): {free:,} cells in {t_points:.1f} s "
+            f"({t_points / max(free, 1) * 1e6:.0f} us a cell, 12 spins x 8 branches): "
+            + ", ".join(f"{k} {v:,}" for k, v in counts.items()) + ".")
+    worst1 = max(f[0] for f in figures.values())
+    worst2 = max(f[1] for f in figures.values())
+    sec.target("RS013N workcell plan with the robot <= 30 s (first plan, from nothing)",
+               worst1 <= 30.0, f"{worst1:.1f} s")
+    sec.target("a second plan on the same scene <= 5 s", worst2 <= 5.0, f"{worst2:.2f} s")
+    return sec
+
+
+def run(*, quick: bool = False, runs: int = 5, part: str = "kinematics") -> Section:
+    if part == "plan":
+        return run_plan(quick=quick, runs=runs)
     import pinocchio as pin
     import yourdfpy
 
