@@ -82,10 +82,10 @@ def run_plan(*, quick: bool = False, runs: int = 3) -> Section:
     rows, figures = [], {}
     for mode in ("manual", "auto"):
         req = PlanRequest(waypoints=RS013N_TARGETS, mode=mode, preset="default", seed=5)
-        first, second, anchor, points = [], [], [], []
+        first, second, anchor = [], [], []
         report = None
         for _ in range(runs):
-            arm_stage._ARMS.clear()  # noqa: SLF001 - a cold arm for the first plan
+            arm_stage.clear_arms()  # a cold arm for the first plan
             t = time.perf_counter()
             scene = load(doc)
             world = World(scene)

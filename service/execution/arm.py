@@ -29,7 +29,7 @@ from antpath.geometry.grid import Grid, make_grid
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
 
-__all__ = ["BANDS", "arm_for", "check_targets", "follow_or_replan", "masked_grid",
+__all__ = ["BANDS", "arm_for", "check_targets", "clear_arms", "follow_or_replan", "masked_grid",
            "point_counts"]
 
 #: Band radii (metres) around a failing leg where the robot's movement points are
@@ -56,6 +56,11 @@ def arm_for(scene: Scene, world: World) -> Arm:
             _ARMS.pop(next(iter(_ARMS)))
         _ARMS[scene.content_hash] = arm
     return arm
+
+
+def clear_arms() -> None:
+    """Forget the cached arms (the next plan builds its arm again)."""
+    _ARMS.clear()
 
 
 def check_targets(arm: Arm, grid: Grid, checked: ValidatedPlan, field: str) -> None:
