@@ -26,7 +26,9 @@ __all__ = ["Planner", "certify", "example", "load_scene", "plan"]
 
 
 def example(name: str) -> Path:
-    """The path of a built-in example scene: ``"rs010n"``, ``"workcell"`` or ``"paper75"``.
+    """The path of a built-in example scene: ``rs010n``, ``workcell``, ``rs013n``, ``paper75``.
+
+    ``rs013n`` carries a robot: the RS013N arm before the cart (docs/robot.md).
 
     Examples
     --------
