@@ -145,13 +145,12 @@ def _replan_leg(arm: Arm, grid: Grid, world: World, checked: ValidatedPlan,
     """The leg solved again on the robot's movement points within ``band`` of it."""
     pts = np.asarray(grid.points, np.float64)
     along = pts[np.asarray(leg.points, np.int64)]
+    from scipy.spatial import cKDTree
+
     free = np.flatnonzero(np.asarray(grid.obs) == 1)
-    # Strategy: distance of every free cell to the leg's grid path (chunked by the path)
-    near = np.zeros(len(free), bool)
-    for i in range(0, len(along), 256):
-        d = np.linalg.norm(pts[free][:, None, :] - along[None, i:i + 256], axis=2)
-        near |= (d <= band).any(axis=1)
-    cells = free[near]
+    # Strategy: one k-d tree query of every free cell against the leg's grid path
+    dist = cKDTree(along).query(pts[free], distance_upper_bound=band)[0]
+    cells = free[dist <= band]
     ok = arm.point_status(pts[cells]) == 0
     keep = np.zeros(grid.n_points, bool)
     keep[cells[ok]] = True
