@@ -104,16 +104,33 @@ def test_urdf_relative_to_the_scene_file(tmp_path):
            "robot": {"urdf": "arm/rs007n.urdf"}}
     (tmp_path / "scene.json").write_text(json.dumps(doc))
     scene = antpath.load_scene(tmp_path / "scene.json")
+    h = scene.content_hash
+    assert antpath.load_scene(tmp_path / "scene.json").content_hash == h
     assert scene.robot is not None and scene.robot.urdf == "arm/rs007n.urdf"
     assert len(scene.robot.robot_model.joint_names) == 6
-    # the digest follows the content: a changed mesh changes the hash
-    h = scene.content_hash
+    # the digest follows the content: the same URDF with one more comment is another robot
+    urdf = dst / "rs007n.urdf"
+    urdf.write_text(urdf.read_text() + "\n<!-- changed -->\n")
+    assert antpath.load_scene(tmp_path / "scene.json").content_hash != h
     mesh = next((dst / "meshes").glob("*.stl"))
-    mesh.write_bytes(mesh.read_bytes() + b"\0")
-    with pytest.raises(AntpathError):  # not a valid STL any more, or a new hash
-        again = antpath.load_scene(tmp_path / "scene.json")
-        assert again.content_hash != h
-        raise AntpathError("changed")
     (dst / "meshes" / mesh.name).unlink()
     with pytest.raises(AntpathError, match="missing"):
         antpath.load_scene(tmp_path / "scene.json")
+
+
+def test_a_urdf_that_is_not_six_axis_is_refused(tmp_path):
+    import re
+    import shutil
+    from importlib import resources
+
+    src = resources.files("antpath.service.robots").joinpath("khi-rs007n")
+    dst = tmp_path / "arm"
+    shutil.copytree(str(src), dst)
+    urdf = dst / "rs007n.urdf"
+    text = re.sub(r'(<joint name="joint6" type=")revolute', r"\1fixed", urdf.read_text())
+    urdf.write_text(text)
+    doc = {"workspace": {"min": [0, 0, 0], "max": [1, 1, 1]}, "cells": [4, 4, 4],
+           "robot": {"urdf": "arm/rs007n.urdf"}}
+    with pytest.raises(AntpathError) as err:
+        antpath.load_scene(doc, base_dir=tmp_path)
+    assert err.value.field == "robot.urdf" and "5 revolute joints" in str(err.value)
