@@ -169,6 +169,26 @@ def _tool_polyhedron(kind: str, size: F64, tcp: F64) -> tuple[F64, I64]:
     return v @ tcp[:3, :3].T + tcp[:3, 3], f
 
 
+#: A body whose sphere bound is at most this above the margin is measured by python-fcl.
+EXACT_BELOW = 2e-3
+
+
+def _hybrid(collider: ArmCollider, q: F64, margin: float) -> F64:
+    """(N, n_bodies) clearance lower bounds: sphere bounds, python-fcl for the low ones.
+
+    Both are valid lower bounds of each body's distance, so the motion certificate may use
+    either; the exact distance is taken only where the sphere bound leaves no room.
+    """
+    q = np.asarray(q, np.float64).reshape(-1, 6)
+    lb = collider.body_bounds(q)
+    low = lb <= margin + EXACT_BELOW
+    rows = np.flatnonzero(low.any(axis=1))
+    if len(rows):
+        exact = collider.clearances(q[rows], only=low[rows])
+        lb[rows] = np.where(low[rows], np.maximum(lb[rows], exact), lb[rows])
+    return lb
+
+
 class Arm:
     """A scene's robot against the scene's obstacles.
 
@@ -403,13 +423,8 @@ class Arm:
     # ------------------------------------------------------------------ certificates
 
     def clearances(self, q: F64) -> F64:
-        """Per-body clearance lower bounds (screening; python-fcl where the bound is low)."""
-        lb = self.collider.body_bounds(q)
-        low = np.flatnonzero((lb <= self.margin + 0.01).any(axis=1))
-        if len(low):
-            exact = self.collider.clearances(np.asarray(q, np.float64).reshape(-1, 6)[low])
-            lb[low] = np.maximum(lb[low], exact)
-        return lb
+        """Per-body clearance lower bounds: the screening's, python-fcl's where too low."""
+        return _hybrid(self.collider, q, self.margin)
 
     def _joint_checker(self) -> tuple[ArmCollider, MotionBound]:
         """A collider with the scene's tool on the TCP too (joint moves leave the segment)."""
@@ -453,11 +468,7 @@ class Arm:
             coll, bound = self._joint_checker()
 
             def clear(q: F64) -> F64:
-                lb = coll.body_bounds(q)
-                low = np.flatnonzero((lb <= self.margin + 0.01).any(axis=1))
-                if len(low):
-                    lb[low] = np.maximum(lb[low], coll.clearances(q[low]))
-                return lb
+                return _hybrid(coll, q, self.margin)
 
             cert = certify_joint_motion(q0, q1, clear, bound, margin=self.margin)
             return cert, "" if cert.certified else f"arm-collision ({cert.reason})"

@@ -485,13 +485,15 @@ class ArmCollider:
                                         1e-10 * max(ext, 1e-9), shell, oriented)
         return self._fcl_bodies
 
-    def clearances(self, q: F64) -> F64:
+    def clearances(self, q: F64, *, only: NDArray[np.bool_] | None = None) -> F64:
         """Each body's distance to the obstacles (python-fcl), many configurations.
 
         Parameters
         ----------
         q : (N, 6) float64
             Joint angles.
+        only : (N, n_bodies) bool, optional
+            Measure only these (configuration, body) pairs (the others are ``inf``).
 
         Returns
         -------
@@ -508,6 +510,8 @@ class ArmCollider:
         req, creq = fcl.DistanceRequest(), fcl.CollisionRequest()
         for i in range(len(q)):
             for b in self.checked.tolist():
+                if only is not None and not only[i, b]:
+                    continue
                 obj = bodies[b]
                 assert obj is not None
                 t = poses[i, b]
