@@ -520,7 +520,7 @@ class Arm:
             return ArmFailure(i, "vertex", POINT_REASONS[int(reason[i])])
         joints = set(range(len(path) - 1)) if joint_ok is None else set(joint_ok)
         banned: set[tuple[int, int, int]] = set()
-        checked: dict[tuple[int, int, int, int, int], tuple[MotionCertificate, str]] = {}
+        checked: dict[tuple[int, ...], tuple[MotionCertificate, str]] = {}
         failures: list[ArmFailure] = []
         samples = 0
         for rounds in range(1, MAX_ROUNDS + 1):
@@ -536,15 +536,15 @@ class Arm:
             for i, motion in enumerate(motions):
                 a, b = nodes[i], nodes[i + 1]
                 key = (i, int(slots[i][a]), int(frames[i][a]), int(slots[i + 1][b]),
-                       int(frames[i + 1][b]), motion == "joint")  # type: ignore[assignment]
+                       int(frames[i + 1][b]), int(motion == "joint"))
                 if key not in checked:
                     cert, why = self.certify_segment(
                         qs[i], qs[i + 1], path[i], path[i + 1], self.rotations[frames[i][a]],
                         self.rotations[frames[i + 1][b]], int(slots[i][a]), motion)
-                    checked[key] = (cert, why)  # type: ignore[index]
+                    checked[key] = (cert, why)
                     samples += cert.samples
                     self.checks["segments"] += 1
-                cert, why = checked[key]  # type: ignore[index]
+                cert, why = checked[key]
                 if why:
                     failures.append(ArmFailure(i, "segment", why))
                     if motion == "joint":

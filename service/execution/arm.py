@@ -13,6 +13,7 @@ waypoints it joins.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -116,7 +117,8 @@ def _leg_spans(result: PlanResult) -> list[tuple[int, int]]:
     return spans
 
 
-def _arm_segments(arm: Arm, grid: Grid, world: World):  # type: ignore[no-untyped-def]
+def _arm_segments(arm: Arm, grid: Grid, world: World
+                  ) -> Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]:
     """``segment_free`` for the replanning: the tool's test, then the arm along each."""
     step = float(np.min(grid.pitch)) * SEGMENT_STEP
 
@@ -225,9 +227,11 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
         k, words = _where(out, result, field)
         attempt = tried.get(k, 0)
         if attempt >= len(BANDS):
-            what = (f"vertex {out.segment} ({POINT_REASONS.index(out.reason) and out.reason})"
-                    if out.kind == "vertex" and out.reason in POINT_REASONS
-                    else f"segment {out.segment} ({out.reason})")
+            at = np.asarray(result.waypoints[out.segment], np.float64)
+            xyz = "(" + ", ".join(f"{v:.4g}" for v in at) + ")"
+            what = (f"the path's vertex {out.segment} at {xyz}: {out.reason}"
+                    if out.kind == "vertex"
+                    else f"the path's segment {out.segment} from {xyz}: {out.reason}")
             raise RobotError(f"{words}: the {arm.spec.label} cannot follow this leg, even "
                              f"planned again on its own movement points: {what}",
                              field=f"{field}[{result.legs[k].from_index}]")

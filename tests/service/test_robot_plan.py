@@ -270,3 +270,24 @@ def test_cli_refuses_with_one_line_and_exit_2(tmp_path):
     assert out.returncode == 2
     lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "robot.model" in lines[0] and "khi-rs013n" in lines[0]
+
+
+@pytest.mark.slow
+def test_a_hole_only_the_tool_fits_through_fails_naming_the_leg(tmp_path):
+    # a wall across the whole workspace with a hole the tool sphere passes but the tool's
+    # shaft above it cannot: no plan for the arm, and the message names the leg
+    wall = [{"box": {"min": [-0.02, -0.2, 0.14], "max": [0.02, 0.4, 0.5]}},
+            {"box": {"min": [-0.02, -0.2, 0.0], "max": [0.02, 0.4, 0.06]}},
+            {"box": {"min": [-0.02, -0.2, 0.06], "max": [0.02, 0.06, 0.14]}},
+            {"box": {"min": [-0.02, 0.14, 0.06], "max": [0.02, 0.4, 0.14]}}]
+    doc = _bar_scene(tmp_path)
+    doc["obstacles"] = wall
+    scene = antpath.load_scene(doc, base_dir=tmp_path)
+    targets = [(-0.3, 0.1, 0.1), (0.3, 0.1, 0.1)]
+    free = {k: v for k, v in doc.items() if k != "robot"}
+    assert antpath.Planner(antpath.load_scene(free)).plan(targets, seed=1).length > 0
+    with pytest.raises(AntpathError) as err:
+        antpath.Planner(scene).plan(targets, seed=1)
+    msg = str(err.value)
+    assert err.value.field == "waypoints[0]" and "\n" not in msg
+    assert "waypoints[0] -> waypoints[1]" in msg and "cannot follow this leg" in msg
