@@ -50,7 +50,6 @@ from antpath.geometry.robot.motion import (
     MotionCertificate,
     certify_joint_motion,
     certify_linear_motion,
-    interpolate_poses,
 )
 from antpath.geometry.robot.spec import RobotSpec
 
@@ -168,6 +167,26 @@ def _tool_polyhedron(kind: str, size: F64, tcp: F64) -> tuple[F64, I64]:
         r = float(np.linalg.norm(size))
         return _tool_polyhedron("sphere", np.array([r]), tcp)
     return v @ tcp[:3, :3].T + tcp[:3, 3], f
+
+
+#: A body whose sphere bound is at most this above the margin is measured by python-fcl.
+EXACT_BELOW = 2e-3
+
+
+def _hybrid(collider: ArmCollider, q: F64, margin: float) -> F64:
+    """(N, n_bodies) clearance lower bounds: sphere bounds, python-fcl for the low ones.
+
+    Both are valid lower bounds of each body's distance, so the motion certificate may use
+    either; the exact distance is taken only where the sphere bound leaves no room.
+    """
+    q = np.asarray(q, np.float64).reshape(-1, 6)
+    lb = collider.body_bounds(q)
+    low = lb <= margin + EXACT_BELOW
+    rows = np.flatnonzero(low.any(axis=1))
+    if len(rows):
+        exact = collider.clearances(q[rows], only=low[rows])
+        lb[rows] = np.where(low[rows], np.maximum(lb[rows], exact), lb[rows])
+    return lb
 
 
 class Arm:
@@ -404,13 +423,8 @@ class Arm:
     # ------------------------------------------------------------------ certificates
 
     def clearances(self, q: F64) -> F64:
-        """Per-body clearance lower bounds (screening; python-fcl where the bound is low)."""
-        lb = self.collider.body_bounds(q)
-        low = np.flatnonzero((lb <= self.margin + 0.01).any(axis=1))
-        if len(low):
-            exact = self.collider.clearances(np.asarray(q, np.float64).reshape(-1, 6)[low])
-            lb[low] = np.maximum(lb[low], exact)
-        return lb
+        """Per-body clearance lower bounds: the screening's, python-fcl's where too low."""
+        return _hybrid(self.collider, q, self.margin)
 
     def _joint_checker(self) -> tuple[ArmCollider, MotionBound]:
         """A collider with the scene's tool on the TCP too (joint moves leave the segment)."""
@@ -434,8 +448,8 @@ class Arm:
         lo, hi = self.kin.model.lower, self.kin.model.upper
         if np.any(qs < lo - 1e-9) or np.any(qs > hi + 1e-9):
             return "joint-limit"
-        s = np.linspace(0.0, 1.0, len(qs))
-        sol = self.kin.inverse(interpolate_poses(pose0, pose1, s), reference=qs)
+        # the samples' own poses (they lie on the line): their IK must give them back
+        sol = self.kin.inverse(self.kin.tcp_pose(qs), reference=qs)
         st = sol.status[:, slot]
         qb = sol.q[:, slot]
         same = np.all(np.abs(np.angle(np.exp(1j * (qb - qs)))) < 1e-5, axis=1)
@@ -454,11 +468,7 @@ class Arm:
             coll, bound = self._joint_checker()
 
             def clear(q: F64) -> F64:
-                lb = coll.body_bounds(q)
-                low = np.flatnonzero((lb <= self.margin + 0.01).any(axis=1))
-                if len(low):
-                    lb[low] = np.maximum(lb[low], coll.clearances(q[low]))
-                return lb
+                return _hybrid(coll, q, self.margin)
 
             cert = certify_joint_motion(q0, q1, clear, bound, margin=self.margin)
             return cert, "" if cert.certified else f"arm-collision ({cert.reason})"
@@ -510,7 +520,7 @@ class Arm:
             return ArmFailure(i, "vertex", POINT_REASONS[int(reason[i])])
         joints = set(range(len(path) - 1)) if joint_ok is None else set(joint_ok)
         banned: set[tuple[int, int, int]] = set()
-        checked: dict[tuple[int, int, int, int, int], tuple[MotionCertificate, str]] = {}
+        checked: dict[tuple[int, ...], tuple[MotionCertificate, str]] = {}
         failures: list[ArmFailure] = []
         samples = 0
         for rounds in range(1, MAX_ROUNDS + 1):
@@ -526,15 +536,15 @@ class Arm:
             for i, motion in enumerate(motions):
                 a, b = nodes[i], nodes[i + 1]
                 key = (i, int(slots[i][a]), int(frames[i][a]), int(slots[i + 1][b]),
-                       int(frames[i + 1][b]), motion == "joint")  # type: ignore[assignment]
+                       int(frames[i + 1][b]), int(motion == "joint"))
                 if key not in checked:
                     cert, why = self.certify_segment(
                         qs[i], qs[i + 1], path[i], path[i + 1], self.rotations[frames[i][a]],
                         self.rotations[frames[i + 1][b]], int(slots[i][a]), motion)
-                    checked[key] = (cert, why)  # type: ignore[index]
+                    checked[key] = (cert, why)
                     samples += cert.samples
                     self.checks["segments"] += 1
-                cert, why = checked[key]  # type: ignore[index]
+                cert, why = checked[key]
                 if why:
                     failures.append(ArmFailure(i, "segment", why))
                     if motion == "joint":

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
+from antpath.geometry._threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
 from antpath.geometry.collision.parts import primitive_part
 from antpath.geometry.collision.primitives import primitive_margin
@@ -265,7 +266,8 @@ class _Field:
         need = np.broadcast_to(np.asarray(need, np.float64), (len(p),))
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
-            np.minimum(out, primitive_margin(code, prm, p), out=out)
+            with threads_for(50.0 * len(p)):
+                np.minimum(out, primitive_margin(code, prm, p), out=out)
         for mf in self.meshes:
             np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:
@@ -483,13 +485,15 @@ class ArmCollider:
                                         1e-10 * max(ext, 1e-9), shell, oriented)
         return self._fcl_bodies
 
-    def clearances(self, q: F64) -> F64:
+    def clearances(self, q: F64, *, only: NDArray[np.bool_] | None = None) -> F64:
         """Each body's distance to the obstacles (python-fcl), many configurations.
 
         Parameters
         ----------
         q : (N, 6) float64
             Joint angles.
+        only : (N, n_bodies) bool, optional
+            Measure only these (configuration, body) pairs (the others are ``inf``).
 
         Returns
         -------
@@ -506,6 +510,8 @@ class ArmCollider:
         req, creq = fcl.DistanceRequest(), fcl.CollisionRequest()
         for i in range(len(q)):
             for b in self.checked.tolist():
+                if only is not None and not only[i, b]:
+                    continue
                 obj = bodies[b]
                 assert obj is not None
                 t = poses[i, b]

@@ -13,6 +13,7 @@ waypoints it joins.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
@@ -29,7 +30,7 @@ from antpath.geometry.grid import Grid, make_grid
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
 
-__all__ = ["BANDS", "arm_for", "check_targets", "follow_or_replan", "masked_grid",
+__all__ = ["BANDS", "arm_for", "check_targets", "clear_arms", "follow_or_replan", "masked_grid",
            "point_counts"]
 
 #: Band radii (metres) around a failing leg where the robot's movement points are
@@ -56,6 +57,11 @@ def arm_for(scene: Scene, world: World) -> Arm:
             _ARMS.pop(next(iter(_ARMS)))
         _ARMS[scene.content_hash] = arm
     return arm
+
+
+def clear_arms() -> None:
+    """Forget the cached arms (the next plan builds its arm again)."""
+    _ARMS.clear()
 
 
 def check_targets(arm: Arm, grid: Grid, checked: ValidatedPlan, field: str) -> None:
@@ -111,7 +117,8 @@ def _leg_spans(result: PlanResult) -> list[tuple[int, int]]:
     return spans
 
 
-def _arm_segments(arm: Arm, grid: Grid, world: World):  # type: ignore[no-untyped-def]
+def _arm_segments(arm: Arm, grid: Grid, world: World
+                  ) -> Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.bool_]]:
     """``segment_free`` for the replanning: the tool's test, then the arm along each."""
     step = float(np.min(grid.pitch)) * SEGMENT_STEP
 
@@ -140,13 +147,12 @@ def _replan_leg(arm: Arm, grid: Grid, world: World, checked: ValidatedPlan,
     """The leg solved again on the robot's movement points within ``band`` of it."""
     pts = np.asarray(grid.points, np.float64)
     along = pts[np.asarray(leg.points, np.int64)]
+    from scipy.spatial import cKDTree
+
     free = np.flatnonzero(np.asarray(grid.obs) == 1)
-    # Strategy: distance of every free cell to the leg's grid path (chunked by the path)
-    near = np.zeros(len(free), bool)
-    for i in range(0, len(along), 256):
-        d = np.linalg.norm(pts[free][:, None, :] - along[None, i:i + 256], axis=2)
-        near |= (d <= band).any(axis=1)
-    cells = free[near]
+    # Strategy: one k-d tree query of every free cell against the leg's grid path
+    dist = cKDTree(along).query(pts[free], distance_upper_bound=band)[0]
+    cells = free[dist <= band]
     ok = arm.point_status(pts[cells]) == 0
     keep = np.zeros(grid.n_points, bool)
     keep[cells[ok]] = True
@@ -221,9 +227,11 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
         k, words = _where(out, result, field)
         attempt = tried.get(k, 0)
         if attempt >= len(BANDS):
-            what = (f"vertex {out.segment} ({POINT_REASONS.index(out.reason) and out.reason})"
-                    if out.kind == "vertex" and out.reason in POINT_REASONS
-                    else f"segment {out.segment} ({out.reason})")
+            at = np.asarray(result.waypoints[out.segment], np.float64)
+            xyz = "(" + ", ".join(f"{v:.4g}" for v in at) + ")"
+            what = (f"the path's vertex {out.segment} at {xyz}: {out.reason}"
+                    if out.kind == "vertex"
+                    else f"the path's segment {out.segment} from {xyz}: {out.reason}")
             raise RobotError(f"{words}: the {arm.spec.label} cannot follow this leg, even "
                              f"planned again on its own movement points: {what}",
                              field=f"{field}[{result.legs[k].from_index}]")
