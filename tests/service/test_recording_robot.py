@@ -168,3 +168,24 @@ def test_a_tampered_robot_attachment_is_refused(urdf_scene):
 def test_a_builtin_robot_scene_rebuilds_with_the_same_hash(builtin_scene):
     scene, _, _, _ = rebuild(read_run(record(builtin_scene, result_doc())))
     assert scene.content_hash == builtin_scene.content_hash
+
+
+def test_the_tool_mesh_is_attached_and_rebuilt():
+    from antpath.geometry.scene import MeshSource
+
+    stl = trimesh.creation.box(extents=(0.04, 0.04, 0.1)).export(file_type="stl")
+
+    def load_mesh(ob, where):
+        assert where == "robot.tool_mesh"
+        return MeshSource(name="tool.stl", data=stl, file_type="stl")
+
+    doc = scene_doc({"model": "khi-rs007n"})
+    doc["robot"]["tool_mesh"] = {"mesh": "tool.stl", "position": [0, 0, 0.05]}
+    scene = parse_scene(doc, load_mesh=load_mesh, load_robot=robot_loader())
+    summary = read_run(record(scene, result_doc()))
+    tool = [m for m in summary.meshes if m["obstacle"] == -1]
+    assert len(tool) == 1 and tool[0]["name"] == "tool.stl"
+    assert bytes(summary.contents.attachments[tool[0]["attachment"]].data) == stl
+    rebuilt, _, _, _ = rebuild(summary)
+    assert rebuilt.content_hash == scene.content_hash
+    assert np.array_equal(rebuilt.robot.tool_mesh_arrays()[0], scene.robot.tool_mesh_arrays()[0])
