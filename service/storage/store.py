@@ -78,7 +78,8 @@ CREATE TABLE IF NOT EXISTS robots (
     urdf TEXT NOT NULL,
     size INTEGER NOT NULL,
     files INTEGER NOT NULL,
-    created REAL NOT NULL
+    created REAL NOT NULL,
+    summary TEXT NOT NULL
 );
 CREATE TABLE IF NOT EXISTS plans (
     seq INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -121,7 +122,9 @@ class SceneRow:
 @dataclass(frozen=True)
 class RobotRow:
     """An uploaded robot: ``urdf`` is the URDF's path inside its folder
-    (``robots/<id>/``), ``size`` the bytes of all its files, ``files`` their number."""
+    (``robots/<id>/``), ``size`` the bytes of all its files, ``files`` their number,
+    ``summary`` what ``GET /robots/{id}`` says of it (joints, links: listed without loading
+    the model)."""
 
     id: str
     name: str
@@ -130,6 +133,7 @@ class RobotRow:
     size: int
     files: int
     created: float
+    summary: dict[str, Any]
 
 
 @dataclass(frozen=True)
@@ -371,7 +375,7 @@ class Store:
         return row
 
     def add_robot(self, robot_id: str, name: str, filename: str, urdf: str,
-                  files: dict[str, bytes]) -> tuple[RobotRow, bool]:
+                  files: dict[str, bytes], summary: dict[str, Any]) -> tuple[RobotRow, bool]:
         """Store a validated robot's files once (``robots/<id>/<path>``); returns the row
         and whether it was new. The folder is written under a temporary name (every file
         fsynced) and renamed, so a listed robot's folder is always complete."""
@@ -399,9 +403,9 @@ class Store:
                     shutil.rmtree(tmp, ignore_errors=True)
             fsync_dir(self.robots_dir)
         with self._tx() as db:
-            db.execute("INSERT OR IGNORE INTO robots VALUES (?,?,?,?,?,?,?)",
+            db.execute("INSERT OR IGNORE INTO robots VALUES (?,?,?,?,?,?,?,?)",
                        (robot_id, name, filename, urdf, sum(len(d) for d in files.values()),
-                        len(files), time.time()))
+                        len(files), time.time(), json.dumps(summary)))
         return self.get_robot(robot_id), True
 
     def list_robots(self) -> list[RobotRow]:
@@ -563,7 +567,7 @@ def _scene(r: sqlite3.Row, mesh_ids: tuple[str, ...]) -> SceneRow:
 
 def _robot(r: sqlite3.Row) -> RobotRow:
     return RobotRow(r["id"], r["name"], r["filename"], r["urdf"], int(r["size"]),
-                    int(r["files"]), float(r["created"]))
+                    int(r["files"]), float(r["created"]), json.loads(r["summary"]))
 
 
 def _plan(r: sqlite3.Row) -> PlanRow:

@@ -305,3 +305,23 @@ def test_a_plan_for_an_uploaded_robot_is_recorded_and_verified_bit_for_bit(
                     headers={"content-type": "application/octet-stream"})
     assert v.status_code == 200, v.text
     assert v.json()["verify"]["identical"], v.json()["verify"]["differences"]
+
+
+def test_an_uploaded_robot_survives_a_restart_and_half_writes_are_swept(tmp_path: Path) -> None:
+    from antpath.service.server.api.robot_operations import ingest_robot
+    from antpath.service.storage.robots import stored_source
+    from antpath.service.storage.store import TMP_PREFIX, Store
+
+    store = Store(tmp_path)
+    out, created = ingest_robot(store, "arm.zip", zipped(rs007n_files()))
+    assert created
+    half = store.robots_dir / f"{TMP_PREFIX}dead-{out.id}"
+    (half / "arm").mkdir(parents=True)
+    (half / "arm" / "rs007n.urdf").write_text("<robot/>")
+    again = Store(tmp_path)
+    again.recover_files()
+    assert not half.exists()
+    assert [r.id for r in again.list_robots()] == [out.id]
+    assert again.get_robot(out.id).summary["joint_names"] == out.joint_names
+    src = stored_source(again, out.id)
+    assert src.model.joint_names == tuple(out.joint_names)

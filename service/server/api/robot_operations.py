@@ -33,7 +33,7 @@ from antpath.service.storage.robotzip import read_robot_zip
 from antpath.service.storage.store import RobotRow, SceneRow, Store
 
 __all__ = ["ingest_robot", "link_index", "link_stl", "robot_fk", "robot_list", "robot_model",
-           "robot_out", "robot_points"]
+           "robot_out", "robot_points", "stored_out"]
 
 
 def robot_model(store: Store, robot_id: str) -> tuple[RobotModel, RobotRow | None]:
@@ -80,12 +80,18 @@ def robot_out(robot_id: str, model: RobotModel, row: RobotRow | None) -> RobotOu
 
 
 def robot_list(store: Store) -> RobotList:
-    """The built-in robots, then the uploaded ones (oldest first)."""
+    """The built-in robots, then the uploaded ones (oldest first; from their stored
+    summaries, no model loaded)."""
     items = [robot_out(name, builtin_model(name), None) for name in BUILTIN]
-    for row in store.list_robots():
-        items.append(robot_out(row.id, stored_source(store, row.id, field="robot_id").model,
-                               row))
+    items += [stored_out(row) for row in store.list_robots()]
     return RobotList(items=items, total=len(items))
+
+
+def stored_out(row: RobotRow) -> RobotOut:
+    """An uploaded robot's summary as stored at its upload."""
+    return RobotOut.model_validate({**row.summary, "filename": row.filename, "urdf": row.urdf,
+                                    "size": row.size, "files": row.files,
+                                    "created_at": row.created})
 
 
 def ingest_robot(store: Store, name: str, data: bytes) -> tuple[RobotOut, bool]:
@@ -95,9 +101,12 @@ def ingest_robot(store: Store, name: str, data: bytes) -> tuple[RobotOut, bool]:
     it was. Returns the summary and whether the robot is new.
     """
     bundle = read_robot_zip(data)
+    summary = robot_out(bundle.id, bundle.model, None).model_dump(
+        mode="json", exclude={"filename", "urdf", "size", "files", "created_at"})
+    summary["kind"] = "uploaded"
     row, created = store.add_robot(bundle.id, bundle.model.name, name or "robot.zip",
-                                   bundle.urdf, bundle.files)
-    return robot_out(row.id, bundle.model, row), created
+                                   bundle.urdf, bundle.files, summary)
+    return stored_out(row), created
 
 
 def link_index(model: RobotModel, link: str) -> int:

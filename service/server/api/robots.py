@@ -18,9 +18,11 @@ from antpath.service.server.api.robot_operations import (
     robot_list,
     robot_model,
     robot_out,
+    stored_out,
 )
 from antpath.service.server.problems import openapi_responses
 from antpath.service.server.robot_models import FkIn, FkOut, RobotList, RobotOut
+from antpath.service.storage.robots import BUILTIN
 
 robots = APIRouter(prefix="/robots", tags=["robots"])
 
@@ -53,6 +55,8 @@ async def upload_robot(request: Request, store: StoreDep, response: Response,
 @robots.get("/{robot_id}", operation_id="get_robot", response_model=RobotOut,
             responses=openapi_responses(404))
 async def get_robot(store: StoreDep, robot_id: IdPath) -> RobotOut:
+    if robot_id not in BUILTIN:
+        return stored_out(store.get_robot(robot_id))
     model, row = await asyncio.to_thread(robot_model, store, robot_id)
     return robot_out(robot_id, model, row)
 
