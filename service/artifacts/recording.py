@@ -674,14 +674,16 @@ class PlanRecorder(Observer):
 
 
     def _write_arm(self, doc: Mapping[str, Any], ns: int) -> None:
-        """The arm at every path vertex (``/robot/tf``), from the result's ``joints``,
-        stamped from ``ns`` on by :func:`robot_recording.vertex_times_s`."""
+        """The arm along the motion (``/robot/tf``): at every path vertex (the result's
+        ``joints``) or every sample of its ``trajectory``, stamped from ``ns`` on
+        (:func:`robot_recording.motion_samples`)."""
         robot = getattr(self.scene, "robot", None)
-        joints = doc.get("joints")
-        if robot is None or not joints:
+        if robot is None:
+            return
+        times, joints = arm.motion_samples(doc)
+        if not len(joints):
             return
         bodies, tcp = arm.link_frames(robot, joints)
-        times = arm.vertex_times_s(doc, len(bodies))
         for k in range(len(bodies)):
             t = ns + int(round(float(times[k]) * 1e9))
             self._write(arm.TF_TOPIC, arm.frame_transforms(robot, bodies, tcp, k, _time(t),

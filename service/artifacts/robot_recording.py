@@ -12,9 +12,9 @@
 * ``/robot/links`` (``foxglove.SceneUpdate``, once, at the start): one entity per body, its
   collision mesh as binary STL, ``frame_id`` ``robot/<link>`` and ``frame_locked``, so it
   follows its frame;
-* ``/robot/tf`` (``foxglove.FrameTransforms``, one message per path vertex): every body's
-  frame and the TCP (``robot/tcp``) in ``world``, stamped at the motion's time
-  (:func:`vertex_times_s`).
+* ``/robot/tf`` (``foxglove.FrameTransforms``, one message per path vertex, or per sample
+  of the result's ``trajectory`` when it has one): every body's frame and the TCP
+  (``robot/tcp``) in ``world``, stamped at the motion's time (:func:`motion_samples`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ import numpy as np
 
 __all__ = ["LINK_TOPIC", "ROBOT_TOPICS", "TF_TOPIC", "frame_transforms",
            "link_entities", "link_frames", "recorded_robot_loader", "robot_attachments",
-           "manifest_from_meta", "robot_manifest", "vertex_times_s"]
+           "manifest_from_meta", "motion_samples", "robot_manifest", "vertex_times_s"]
 
 LINK_TOPIC = "/robot/links"
 TF_TOPIC = "/robot/tf"
@@ -149,6 +149,32 @@ def vertex_times_s(doc: Mapping[str, Any], n_vertices: int) -> np.ndarray:
         if np.all(np.isfinite(given)) and np.all(given >= 0):
             seg = given
     return np.concatenate([[0.0], np.cumsum(seg)])
+
+
+#: Most /robot/tf messages one recording holds of a sampled trajectory (evenly thinned
+#: beyond, the last sample kept).
+MAX_TF_SAMPLES = 20_000
+
+
+def motion_samples(doc: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """``(times_s (S,), joints (S, 6))``: what ``/robot/tf`` records.
+
+    The result's ``trajectory`` (issue 25's ``{t, joints}`` sampled every DT seconds) when
+    there is a consistent one, at most :data:`MAX_TF_SAMPLES` of its samples; else the path's
+    vertices (``joints``) at :func:`vertex_times_s`.
+    """
+    traj = doc.get("trajectory")
+    if isinstance(traj, Mapping):
+        t = np.asarray(traj.get("t") or [], np.float64).reshape(-1)
+        q = np.asarray(traj.get("joints") or [], np.float64)
+        if len(t) and q.shape == (len(t), 6) and np.all(np.isfinite(t)) and \
+                np.all(np.diff(t) >= 0) and t[0] >= 0:
+            if len(t) > MAX_TF_SAMPLES:
+                keep = np.unique(np.linspace(0, len(t) - 1, MAX_TF_SAMPLES).round().astype(int))
+                t, q = t[keep], q[keep]
+            return t, q
+    q = np.asarray(doc.get("joints") or np.zeros((0, 6)), np.float64).reshape(-1, 6)
+    return vertex_times_s(doc, len(q)), q
 
 
 def _quat(r: np.ndarray) -> np.ndarray:

@@ -189,3 +189,25 @@ def test_the_tool_mesh_is_attached_and_rebuilt():
     rebuilt, _, _, _ = rebuild(summary)
     assert rebuilt.content_hash == scene.content_hash
     assert np.array_equal(rebuilt.robot.tool_mesh_arrays()[0], scene.robot.tool_mesh_arrays()[0])
+
+
+def test_a_sampled_trajectory_is_recorded_at_its_times(builtin_scene):
+    from antpath.service.artifacts.robot_recording import MAX_TF_SAMPLES, motion_samples
+
+    q = np.array(JOINTS)
+    dense = np.concatenate([q[:1] + (q[1:2] - q[:1]) * f for f in np.linspace(0, 1, 5)]
+                           + [q[1:2] + (q[2:3] - q[1:2]) * f for f in np.linspace(0, 1, 5)[1:]])
+    t = np.linspace(0.0, 0.8, len(dense))
+    doc = result_doc()
+    doc["trajectory"] = {"t": t.tolist(), "joints": dense.tolist()}
+    tfs = [m for m in read_run(record(builtin_scene, doc)).contents.messages
+           if m.topic == TF_TOPIC]
+    assert len(tfs) == len(dense)
+    assert np.allclose(np.diff([m.log_time for m in tfs]), np.diff(t) * 1e9, atol=1)
+    # a huge trajectory is thinned evenly, its end kept; a bad one falls back to the vertices
+    big = {"joints": JOINTS, "trajectory": {"t": np.arange(50_000.0).tolist(),
+                                            "joints": np.zeros((50_000, 6)).tolist()}}
+    bt, bq = motion_samples(big)
+    assert len(bt) == MAX_TF_SAMPLES and bt[-1] == 49_999.0 and bq.shape == (MAX_TF_SAMPLES, 6)
+    bad = {"joints": JOINTS, "trajectory": {"t": [0.0, 2.0, 1.0], "joints": JOINTS}}
+    assert motion_samples(bad)[0].tolist() == [0.0, 1.0, 2.0]
