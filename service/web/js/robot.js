@@ -13,6 +13,8 @@ export const SAMPLES_PER_SEGMENT = 12;
 // seconds per segment on the player's timeline when the result has no timing (as the
 // recording's /robot/tf without issue 25's timing)
 export const DEFAULT_SEGMENT_S = 1.0;
+// most configurations of one POST /robots/{id}/fk (robot_models.MAX_FK)
+export const MAX_FK = 10_000;
 
 // the robot id of a scene document's robot entry (built-in model or uploaded robot_id)
 export function robotIdOf(robot) {
@@ -111,28 +113,44 @@ export class Arm {
   }
 }
 
+// the motion to play: the result's sampled trajectory ({t, joints}, issue 25) when it fits
+// one FK request, else each segment cut in k joint-space steps on vertexTimes()
+export function motionSamples(result, k = SAMPLES_PER_SEGMENT) {
+  const tr = result.trajectory;
+  if (tr && Array.isArray(tr.t) && Array.isArray(tr.joints) && tr.t.length === tr.joints.length &&
+      tr.t.length >= 2 && tr.t.length <= MAX_FK && tr.t.every((t, i) => i === 0 || t >= tr.t[i - 1])) {
+    return { times: tr.t, joints: tr.joints };
+  }
+  const joints = result.joints, vt = vertexTimes(result, joints.length);
+  const times = [];
+  for (let i = 0; i < joints.length - 1; i++) for (let s = 0; s < k; s++) times.push(vt[i] + ((vt[i + 1] - vt[i]) * s) / k);
+  times.push(vt[vt.length - 1]);
+  return { times, joints: densify(joints, k) };
+}
+
 // Plays a plan: the arm at any vertex (a slider) and the motion through them (play), on the
-// timeline of vertexTimes().
+// plan's timeline (motionSamples).
 export class ArmPlayer {
   constructor(arm, { slider, play, label }) {
     this.arm = arm;
     this.slider = slider;
     this.play = play;
     this.label = label;
-    this.poses = null;       // (S, 7, 4, 4) dense samples
-    this.times = [];         // vertex times (s)
+    this.vertexPoses = null; // (P, 7, 4, 4) the arm at each vertex
+    this.poses = null;       // (S, 7, 4, 4) the motion's samples
+    this.times = [];         // the samples' times (s)
+    this.vertexTimes = [];   // the vertices' times (s)
     this.n = 0;              // vertices
-    this.k = SAMPLES_PER_SEGMENT;
     this.vertex = 0;
     this.playing = false;
     slider.addEventListener('input', () => this.show(Number(slider.value)));
     play.addEventListener('click', () => (this.playing ? this.stop() : this.start()));
   }
 
-  // result: the plan's result (joints, timing); robot: the scene document's robot entry
+  // result: the plan's result (joints, timing, trajectory); robot: the scene's robot entry
   async setPlan(result, robot) {
     this.stop();
-    this.poses = null;
+    this.poses = this.vertexPoses = null;
     const id = robotIdOf(robot);
     if (!id || !result?.joints?.length) {
       this.arm.hide();
@@ -140,51 +158,51 @@ export class ArmPlayer {
     }
     await this.arm.load(id);
     const joints = result.joints;
-    // at most MAX_FK (10,000) configurations in one request
-    this.k = Math.max(1, Math.min(SAMPLES_PER_SEGMENT, Math.floor(9999 / Math.max(1, joints.length - 1))));
-    const fk = await api.robotFk(id, { joints: densify(joints, this.k), base: robot.base || null, tcp: robot.tcp || null });
-    this.poses = fk.poses;
+    const frame = { base: robot.base || null, tcp: robot.tcp || null };
+    // at most MAX_FK configurations in one request
+    const k = Math.max(1, Math.min(SAMPLES_PER_SEGMENT, Math.floor((MAX_FK - 1) / Math.max(1, joints.length - 1))));
+    const motion = motionSamples(result, k);
+    const [atVertices, along] = await Promise.all([
+      api.robotFk(id, { joints, ...frame }), api.robotFk(id, { joints: motion.joints, ...frame })]);
+    this.vertexPoses = atVertices.poses;
+    this.poses = along.poses;
+    this.times = motion.times;
     this.n = joints.length;
-    this.times = vertexTimes(result, this.n);
+    this.vertexTimes = vertexTimes(result, this.n);
     this.slider.max = String(this.n - 1);
-    this.slider.value = '0';
     this.show(0);
     return true;
   }
 
-  // the arm at vertex k (0-based)
+  // the arm at vertex k (0-based), exactly its planned configuration
   show(k) {
-    if (!this.poses) return;
+    if (!this.vertexPoses) return;
     this.vertex = Math.max(0, Math.min(this.n - 1, k));
     this.slider.value = String(this.vertex);
-    this._at(this.vertex * this.k);
-    this.label.textContent = `vertex ${this.vertex + 1}/${this.n} · t ${this.times[this.vertex].toFixed(2)} s`;
+    this.arm.pose(this.vertexPoses[this.vertex]);
+    this.label.textContent = `vertex ${this.vertex + 1}/${this.n} · t ${this.vertexTimes[this.vertex].toFixed(2)} s`;
     document.body.dataset.armVertex = String(this.vertex);
-  }
-
-  _at(sample) {
-    this.arm.pose(this.poses[Math.max(0, Math.min(this.poses.length - 1, sample))]);
   }
 
   start() {
     if (!this.poses || this.n < 2) return;
     this.playing = true;
     this.play.textContent = '⏸ pause';
-    const total = this.times[this.n - 1];
-    const t0 = performance.now() - (this.vertex >= this.n - 1 ? 0 : this.times[this.vertex] * 1000);
+    const t1 = this.times[this.times.length - 1], t00 = this.times[0];
+    const from = this.vertex >= this.n - 1 ? t00 : this.vertexTimes[this.vertex];
+    const t0 = performance.now() - (from - t00) * 1000;
+    let j = 0;
     const step = (now) => {
       if (!this.playing) return;
-      const t = Math.min((now - t0) / 1000, total);
-      // the segment t falls in, and the sample within it
-      let i = 0;
-      while (i < this.n - 2 && this.times[i + 1] <= t) i++;
-      const span = this.times[i + 1] - this.times[i];
-      const f = span > 0 ? (t - this.times[i]) / span : 1;
-      this._at(i * this.k + Math.round(f * this.k));
-      this.vertex = f >= 1 ? i + 1 : i;
-      this.slider.value = String(this.vertex);
-      this.label.textContent = `t ${t.toFixed(2)} / ${total.toFixed(2)} s`;
-      if (t >= total) {
+      const t = Math.min(t00 + (now - t0) / 1000, t1);
+      while (j < this.times.length - 1 && this.times[j + 1] <= t) j++;
+      this.arm.pose(this.poses[j]);
+      let v = 0;
+      while (v < this.n - 1 && this.vertexTimes[v + 1] <= t) v++;
+      this.vertex = v;
+      this.slider.value = String(v);
+      this.label.textContent = `t ${t.toFixed(2)} / ${t1.toFixed(2)} s`;
+      if (t >= t1) {
         this.stop();
         this.show(this.n - 1);
         document.body.dataset.armPlayed = '1';
