@@ -159,6 +159,10 @@ def test_every_robot_route_answers_as_the_spec_says(client: TestClient) -> None:
     plain = {k: v for k, v in ROBOT_SCENE.items() if k != "robot"}
     other = check(client.post("/scenes", json=plain), "POST").json()
     check(client.get(f"/scenes/{other['id']}/robot-points"), "GET")   # 409 problem
+    # a robot plan: the arm's result fields as the spec declares them
+    done = _plan(client, {"scene_id": scene["id"], "seed": 4,
+                          "waypoints": [[0.5, 0.3, 0.5], [0.1, -0.5, 0.5]]})
+    assert done["result"]["joints"] and done["result"]["robot"]["joint_names"]
 
 
 def test_the_strict_check_catches_an_undeclared_field() -> None:
