@@ -269,6 +269,11 @@ class SceneOut(BaseModel):
     workspace: dict[str, list[float]]
     grid: GridCounts
     mesh_ids: list[str]
+    robot_points: dict[str, int] | None = Field(
+        None, description="robot scenes: free cells per movement point status for the arm "
+                          "(ok, unreachable, joint-limit, singular, arm-collision) once "
+                          "GET /scenes/{id}/robot-points has computed them; null before and "
+                          "without a robot")
     document: dict[str, Any] = Field(description="the scene document as submitted")
     created_at: float
 

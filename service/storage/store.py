@@ -7,6 +7,7 @@ Layout under ``data_dir``::
     grids/<hash>.npz         grids, keyed by Scene.content_hash (the cache)
     grids/<hash>.pre.txt     the paper's pre-processor file, written on first request
     grids/<hash>.robot.npy   robot scenes: each cell's movement point status for the arm
+    grids/<hash>.robot.json  ... and its counts per status (the scene's robot_points)
     runs/<plan id>.mcap      plan recordings
     robots/<sha256>/...      uploaded robots (a URDF and its meshes, unpacked), stored once
 
@@ -423,6 +424,10 @@ class Store:
     def robot_points_path(self, content_hash: str) -> Path:
         """Each cell's robot movement point status (int8 ``.npy``), written on first request."""
         return self._own(self.grids_dir / f"{content_hash}.robot.npy")
+
+    def robot_counts_path(self, content_hash: str) -> Path:
+        """The counts of :meth:`robot_points_path` per status (JSON), written with it."""
+        return self._own(self.grids_dir / f"{content_hash}.robot.json")
 
     # ------------------------------------------------------------------ scenes
 

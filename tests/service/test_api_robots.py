@@ -227,12 +227,14 @@ def test_robot_points_of_a_scene_by_reason(client: TestClient,
     r = client.post("/scenes", json=ROBOT_SCENE)
     assert r.status_code in (200, 201), r.text
     scene = r.json()
+    assert scene["robot_points"] is None  # not computed before it is asked for
     doc = client.get(f"/scenes/{scene['id']}/robot-points")
     assert doc.status_code == 200, doc.text
     out = doc.json()
     assert out["reasons"] == ["ok", "unreachable", "joint-limit", "singular", "arm-collision"]
     assert sum(out["counts"].values()) == scene["grid"]["free"]
     assert out["counts"]["ok"] > 0 and out["counts"]["unreachable"] > 0
+    assert client.get(f"/scenes/{scene['id']}").json()["robot_points"] == out["counts"]
     # an independent reach check: a cell whose centre is farther from the shoulder than
     # the arm's whole length (joint origins and the TCP, summed) is never served
     cells = scene["cells_xyz"]

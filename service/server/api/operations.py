@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import math
 import os
 from pathlib import Path
@@ -39,12 +40,18 @@ def mesh_out(row: MeshRow) -> MeshOut:
                    size=row.size, created_at=row.created, **row.summary)
 
 
-def scene_out(row: SceneRow) -> SceneOut:
+def scene_out(row: SceneRow, store: Store | None = None) -> SceneOut:
     g = row.grid
+    counts = None
+    if store is not None and row.doc.get("robot") is not None:
+        path = store.robot_counts_path(row.content_hash)
+        if path.is_file():
+            counts = json.loads(path.read_text(encoding="utf-8"))
     return SceneOut(id=row.id, content_hash=row.content_hash, cells_xyz=g["cells_xyz"],
                     connectivity=g["connectivity"], pitch=g["pitch"], workspace=g["workspace"],
                     grid={k: g[k] for k in ("cells", "free", "blocked", "edges")},  # type: ignore[arg-type]
-                    mesh_ids=list(row.mesh_ids), document=row.doc, created_at=row.created)
+                    mesh_ids=list(row.mesh_ids), robot_points=counts, document=row.doc,
+                    created_at=row.created)
 
 
 def plan_out(row: PlanRow) -> PlanOut:

@@ -6,6 +6,7 @@ A robot id is a built-in model name (``khi-rs013n``) or the sha256 an upload ret
 
 from __future__ import annotations
 
+import json
 from functools import lru_cache
 from typing import Any
 
@@ -201,6 +202,9 @@ def _statuses(store: Store, jobs: Any, row: SceneRow) -> np.ndarray:
         f.write(buf.getvalue())
 
     write_atomic(path, write)
+    counts = {name: int(np.count_nonzero(status == i)) for i, name in enumerate(POINT_REASONS)}
+    write_atomic(store.robot_counts_path(row.content_hash),
+                 lambda f: f.write(json.dumps(counts).encode("utf-8")))
     return status
 
 

@@ -26,20 +26,20 @@ async def create_scene(jobs: JobsDep, response: Response, body: SceneIn) -> Scen
     row, created = await jobs.create_scene(body)
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/scenes/{row.id}"
-    return scene_out(row)
+    return scene_out(row, jobs.store)
 
 
 @scenes.get("", operation_id="list_scenes", response_model=SceneList,
             responses=openapi_responses())
 async def list_scenes(store: StoreDep, limit: Limit = 100, offset: Offset = 0) -> SceneList:
     rows, total = store.list_scenes(limit, offset)
-    return SceneList(items=[scene_out(r) for r in rows], total=total)
+    return SceneList(items=[scene_out(r, store) for r in rows], total=total)
 
 
 @scenes.get("/{scene_id}", operation_id="get_scene", response_model=SceneOut,
             responses=openapi_responses(404))
 async def get_scene(store: StoreDep, scene_id: IdPath) -> SceneOut:
-    return scene_out(store.get_scene(scene_id))
+    return scene_out(store.get_scene(scene_id), store)
 
 
 @scenes.get("/{scene_id}/grid.npz", operation_id="get_scene_grid", response_class=Response,
