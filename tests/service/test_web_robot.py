@@ -102,3 +102,25 @@ def test_a_recorded_robot_plan_opens_with_its_arm(session: Session, server: str,
     assert s.page.locator("#arm-vertex").get_attribute("max") == str(n - 1)
     assert s.page.evaluate("window.antpath.plans.arm.bodies.every((g) => g.visible)")
     s.shot("recorded-arm")
+
+
+def test_a_robot_zip_uploaded_from_the_page_is_selected_or_refused(session: Session,
+                                                                   tmp_path) -> None:
+    from tests.service.test_api_robots import rs007n_files, zipped
+
+    s = session
+    bad = tmp_path / "broken.zip"
+    files = rs007n_files()
+    del files["arm/meshes/RS007N_J2.stl"]
+    bad.write_bytes(zipped(files))
+    s.tid("robot-upload").set_input_files(str(bad))
+    s.page.wait_for_function("() => document.querySelector('[data-err=robot]').textContent")
+    err = s.page.locator("[data-err=robot]").inner_text()
+    assert err.startswith("broken.zip: ") and "RS007N_J2.stl' is missing" in err
+    good = tmp_path / "arm.zip"
+    good.write_bytes(zipped(rs007n_files()))
+    s.tid("robot-upload").set_input_files(str(good))
+    s.wait("document.body.dataset.robotUploaded")
+    rid = s.page.evaluate("document.body.dataset.robotUploaded")
+    assert s.tid("robot-select").input_value() == rid
+    assert s.page.evaluate("window.antpath.scenes.document().robot.robot_id") == rid

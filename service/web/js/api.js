@@ -56,6 +56,10 @@ export const api = {
   replay(data) {
     return call('POST', '/runs/replay', { body: data, headers: { 'Content-Type': 'application/octet-stream' } });
   },
+  uploadRobot(name, data) {
+    return call('POST', `/robots?filename=${encodeURIComponent(name)}`,
+      { body: data, headers: { 'Content-Type': 'application/octet-stream' } });
+  },
   listRobots() { return call('GET', '/robots'); },
   getRobot(id) { return call('GET', `/robots/${encodeURIComponent(id)}`); },
   robotLink(url) { return call('GET', url, { raw: true }).then((r) => r.arrayBuffer()); },

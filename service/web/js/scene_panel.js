@@ -44,12 +44,7 @@ export class ScenePanel {
     this.lattice = null;
     this.robots = [];          // GET /robots items
     this.robotDoc = null;      // the robot entry of a loaded document (what the form does not edit)
-    this.robotsReady = api.listRobots().then((list) => {
-      this.robots = list.items;
-      for (const r of list.items) {
-        $('#robot-select').append(el('option', { value: r.id, text: r.kind === 'builtin' ? `${r.name} (${r.id})` : `${r.name} (uploaded ${r.id.slice(0, 8)})` }));
-      }
-    }).catch(() => {});
+    this.robotsReady = api.listRobots().then((list) => list.items.forEach((r) => this._robotOption(r))).catch(() => {});
     this.wsEdited = false;
     this.uploading = null;
     this._key = 0;
@@ -64,6 +59,10 @@ export class ScenePanel {
     $('#fit-workspace').addEventListener('click', () => this.fitWorkspace());
     $('#show-blocked').addEventListener('change', () => this.showBlocked());
     $('#show-robot-blocked').addEventListener('change', () => this.showRobotBlocked());
+    $('#robot-upload').addEventListener('change', (e) => {
+      const f = e.target.files[0];
+      if (f) this.uploadRobot(f).finally(() => { e.target.value = ''; });
+    });
     for (const id of ['robot-select', 'robot-base-x', 'robot-base-y', 'robot-base-z', 'robot-base-rz', 'robot-tcp-z', 'robot-spin']) {
       $(`#${id}`).addEventListener('input', () => this.changed());
     }
@@ -133,6 +132,30 @@ export class ScenePanel {
       base: { position: vec('robot-base'), rotation_deg: baseRot }, tcp, orientation };
     for (const k of ['tool_mesh', 'tcp_speed']) if (prev[k] !== undefined) out[k] = prev[k];
     return out;
+  }
+
+  _robotOption(r) {
+    if (this.robots.some((x) => x.id === r.id)) return;
+    this.robots.push(r);
+    $('#robot-select').append(el('option', { value: r.id,
+      text: r.kind === 'builtin' ? `${r.name} (${r.id})` : `${r.name} (uploaded ${r.id.slice(0, 8)})` }));
+  }
+
+  // POST /robots: validated and stored once by content; then selected
+  async uploadRobot(file) {
+    clearErrors('robot');
+    setStatus(`uploading ${file.name}…`, true);
+    try {
+      const r = await api.uploadRobot(file.name, await file.arrayBuffer());
+      this._robotOption(r);
+      $('#robot-select').value = r.id;
+      this.changed();
+      setStatus(`robot ${r.name} stored`);
+      document.body.dataset.robotUploaded = r.id;
+    } catch (exc) {
+      showError('robot', `${file.name}: ${exc.detail || exc.message}`, 'robot');
+      setStatus('');
+    }
   }
 
   async setRobotForm(robot) {
