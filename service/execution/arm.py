@@ -47,12 +47,13 @@ def arm_for(scene: Scene, world: World) -> Arm:
     """The scene's :class:`Arm`, cached by the scene's content hash (the last two).
 
     Building one (the links' sphere cover, the obstacles' distance grids) takes seconds;
-    a second plan on the same scene reuses it.
+    a second plan on the same scene reuses it. The links and the tool mesh keep the scene's
+    ``safety_margin``, as the tool does.
     """
     assert scene.robot is not None
     arm = _ARMS.get(scene.content_hash)
     if arm is None:
-        arm = Arm(scene.robot, world)
+        arm = Arm(scene.robot, world, margin=scene.safety_margin)
         while len(_ARMS) >= 2:
             _ARMS.pop(next(iter(_ARMS)))
         _ARMS[scene.content_hash] = arm
