@@ -312,7 +312,17 @@ class Arm:
             if exact:
                 clear, _ = self.collider.check(qq[todo, cols])
             else:
-                clear = self.collider.screen(qq[todo, cols]).clear
+                scr = self.collider.screen(qq[todo, cols])
+                clear = scr.clear
+                # a refused body b rides on joints 1..b only: every candidate of the cell
+                # with the same first b joints (other spins turn joint 6 alone) fails too
+                fail = np.flatnonzero(~clear)
+                if len(fail):
+                    b = np.minimum(self.collider.frame[scr.body[fail]], 6)
+                    rows, picked = todo[fail], qq[todo[fail], cols[fail]]
+                    same = np.abs(qq[rows] - picked[:, None, :]) < 1e-9     # (F, C, 6)
+                    lead = np.arange(6)[None, None, :] < b[:, None, None]
+                    valid[rows] &= ~np.all(same | ~lead, axis=2)
             out[todo[clear]] = OK
             nxt[todo] = cols + 1
             todo = todo[~clear]
