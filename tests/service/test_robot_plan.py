@@ -291,3 +291,27 @@ def test_a_hole_only_the_tool_fits_through_fails_naming_the_leg(tmp_path):
     msg = str(err.value)
     assert err.value.field == "waypoints[0]" and "\n" not in msg
     assert "waypoints[0] -> waypoints[1]" in msg and "cannot follow this leg" in msg
+
+
+def test_grid_json_counts_robot_movement_points(tmp_path, capsys):
+    from antpath.service.cli.main import main
+
+    doc = {"workspace": {"min": [-0.5, -0.5, 0.0], "max": [0.5, 1.9, 0.6]}, "pitch": 0.1,
+           "tool": {"sphere": 0.02},
+           "obstacles": [{"box": {"min": [-0.1, -0.1, 0.0], "max": [0.1, 0.1, 0.45]}}],
+           "robot": {"model": "khi-rs013n", "base": {"position": [0, -0.9, 0],
+                                                      "rotation_deg": [0, 0, 90]},
+                     "tcp": {"position": [0, 0, 0.15]}}}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(doc))
+    assert main(["grid", str(path), "--json", "--quiet"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    counts = stats["robot_points"]["counts"]
+    assert set(counts) == {"ok", "unreachable", "joint-limit", "singular", "arm-collision"}
+    assert sum(counts.values()) == stats["free"]
+    assert counts["ok"] > 0 and counts["unreachable"] > 0  # y up to 1.9 m: beyond the reach
+    # without a robot the grid says nothing about one
+    del doc["robot"]
+    path.write_text(json.dumps(doc))
+    assert main(["grid", str(path), "--json", "--quiet"]) == 0
+    assert "robot_points" not in json.loads(capsys.readouterr().out)
