@@ -598,6 +598,10 @@ class Arm:
             if d > reach:
                 return (f"out of the {label}'s reach {pointing} ({d:.2f} m from the "
                         f"shoulder, reach {reach:.2f} m)")
+            least = self.kin.least_reach()
+            if d < least:
+                return (f"too close to the {label}'s shoulder {pointing} ({d:.2f} m from "
+                        f"it, the least reach {least:.2f} m)")
             return (f"no pose of the {label} reaches it {pointing} (the wrist centre is "
                     f"{d:.2f} m from the shoulder, reach {reach:.2f} m)")
         if code == JOINT_LIMIT:

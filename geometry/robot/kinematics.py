@@ -380,7 +380,8 @@ class Kinematics:
             turned by joint 1 towards the wrist centre), metres.
         reach : float
             The most that distance can be: upper arm plus forearm (axis 2 to axis 3 to
-            the wrist centre), metres.
+            the wrist centre), metres (the least is their difference,
+            :meth:`least_reach`).
         """
         h: _Home = self._home  # type: ignore[attr-defined]
         flange = np.asarray(poses, np.float64).reshape(-1, 4, 4) @ self._tcp_inv  # type: ignore[attr-defined]
@@ -398,6 +399,11 @@ class Kinematics:
         dist = np.hypot(rw - r2[0], zw - z2[0])
         reach = float(np.linalg.norm(h.p3 - h.p2) + np.linalg.norm(h.c0 - h.p3))
         return dist, reach
+
+    def least_reach(self) -> float:
+        """The least distance of the wrist centre from the shoulder: |upper arm - forearm|."""
+        h: _Home = self._home  # type: ignore[attr-defined]
+        return float(abs(np.linalg.norm(h.p3 - h.p2) - np.linalg.norm(h.c0 - h.p3)))
 
     # ------------------------------------------------------------------ flags
 

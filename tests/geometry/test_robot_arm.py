@@ -94,3 +94,25 @@ def test_follow_names_the_vertex_out_of_reach():
     assert not isinstance(out, ArmPath)
     assert out.kind == "vertex" and out.segment == 2 and out.reason == "unreachable"
     assert "reach" in arm.target_problem(np.array([0.0, 1.6, 0.3]))
+
+
+def test_target_problems_say_why_in_one_line():
+    def arm_for(rotation):
+        scene = antpath.load_scene({
+            "workspace": {"min": [-0.5, -1.5, 0.0], "max": [0.5, 0.5, 1.2]}, "pitch": 0.1,
+            "tool": {"sphere": 0.02},
+            "robot": {"model": "khi-rs013n", "base": {"position": [0, -0.9, 0]},
+                      "tcp": {"position": [0, 0, 0.15]},
+                      "orientation": {"rotation_deg": rotation, "spin": "fixed"}}})
+        return Arm(scene.robot, World(scene))
+
+    down = arm_for([180, 0, 0])
+    cases = {(0.0, -0.9, 0.8): "near a singularity", (0.0, -0.9, 0.3): "too close",
+             (0.0, -0.88, 1.1): "beyond its joint limits", (0.0, 0.3, 0.2): ""}
+    for p, words in cases.items():
+        msg = down.target_problem(np.array(p))
+        assert (words in msg) if words else msg == "", (p, msg)
+        assert "\n" not in msg and ("pointing down" in msg or not msg)
+    up = arm_for([0, 0, 0])
+    msg = up.target_problem(np.array([0.0, 0.3, 0.1]))
+    assert "rotation_deg [0, 0, 0]" in msg
