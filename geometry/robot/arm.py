@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -50,6 +50,7 @@ from antpath.geometry.robot.motion import (
     MotionCertificate,
     certify_joint_motion,
     certify_linear_motion,
+    certify_path,
 )
 from antpath.geometry.robot.spec import RobotSpec
 
@@ -169,6 +170,10 @@ def _tool_polyhedron(kind: str, size: F64, tcp: F64) -> tuple[F64, I64]:
     return v @ tcp[:3, :3].T + tcp[:3, 3], f
 
 
+#: Clearances beyond the margin a motion's certificate is asked for first (metres).
+REPORT_MARGINS = (0.01, 0.002)
+#: certify_linear_motion's chord: the controller's path within this of the certified one.
+CHORD = 1e-4
 #: A body whose sphere bound is at most this above the margin is measured by python-fcl.
 EXACT_BELOW = 2e-3
 
@@ -471,25 +476,50 @@ class Arm:
             return "joint-limit"
         return ""
 
+    def _levels(self) -> list[float]:
+        """The margins a certificate is asked for in turn, highest first.
+
+        The report's least clearance is the first it proves: the bisection stops as soon as
+        an interval clears the margin it was asked for.
+        """
+        return [self.margin + m for m in REPORT_MARGINS] + [self.margin]
+
     def certify_segment(self, q0: F64, q1: F64, p0: F64, p1: F64, r0: F64, r1: F64,
                         slot: int, motion: str) -> tuple[MotionCertificate, str]:
-        """Certify one motion; returns the certificate and '' or the reason it fails."""
+        """Certify one motion; returns the certificate and '' or the reason it fails.
+
+        The certificate is asked first for :data:`REPORT_MARGINS` beyond the margin, then
+        for the margin itself: its ``min_clearance`` is a certified lower bound, the
+        tightest of those levels it proves.
+        """
         if motion == "joint":
             coll, bound = self._joint_checker()
-
-            def clear(q: F64) -> F64:
-                return _hybrid(coll, q, self.margin)
-
-            cert = certify_joint_motion(q0, q1, clear, bound, margin=self.margin)
+            cert = None
+            for level in self._levels():
+                cert = certify_joint_motion(q0, q1, lambda q, m=level: _hybrid(coll, q, m),
+                                            bound, margin=level)
+                if cert.certified:
+                    break
+            assert cert is not None
             return cert, "" if cert.certified else f"arm-collision ({cert.reason})"
         t0, t1 = np.eye(4), np.eye(4)
         t0[:3, :3], t0[:3, 3] = r0, p0
         t1[:3, :3], t1[:3, 3] = r1, p1
         b0, b1 = self.base_inv @ t0, self.base_inv @ t1
-        cert, qs = certify_linear_motion(self.kin, q0, b0, b1, self.clearances, self.bound,
-                                         margin=self.margin)
+        levels = self._levels()
+        first = levels[0]
+        cert, qs = certify_linear_motion(self.kin, q0, b0, b1,
+                                         lambda q: _hybrid(self.collider, q, first),
+                                         self.bound, margin=first, chord=CHORD)
         if cert.reason == "ik":
             return cert, "unreachable"
+        for level in levels[1:]:
+            if cert.certified:
+                break
+            # the same IK samples, a lower level (as certify_linear_motion does it)
+            c = certify_path(qs, lambda q, m=level: _hybrid(self.collider, q, m),
+                             self.bound, margin=level + CHORD)
+            cert = replace(c, min_clearance=c.min_clearance - CHORD)
         why = self._on_branch(qs, b0, b1, slot)
         if not why and np.abs(np.angle(np.exp(1j * (qs[-1] - q1)))).max() > 1e-6:
             why = "branch-jump"

@@ -377,6 +377,27 @@ def print_summary(result: Mapping[str, Any]) -> None:
     print("(waypoints numbered from 1 in the order given; #N = movement point N)")
     if result.get("recording"):
         print(f"recording: {result['recording']}")
+    joints = result.get("joints")
+    if joints is not None:
+        import math
+
+        motions = list(result.get("motions", []))
+        checks = result.get("robot_checks", {})
+        print(f"arm {result['robot']['model']}: {motions.count('linear')} linear and "
+              f"{motions.count('joint')} joint motions, min link clearance "
+              f"{fmt_clearance(result.get('min_link_clearance'))}, {checks.get('samples', 0)} "
+              f"samples in {checks.get('seconds', 0.0):.2f} s"
+              + (f", legs planned again: {checks['replanned_legs']}"
+                 if checks.get("replanned_legs") else ""))
+        print("path (joints in degrees, spin in degrees):")
+        for (x, y, z), n, q, c, sp in zip(result["waypoints"], result["points"], joints,
+                                          result["configuration"], result["spin_deg"],
+                                          strict=True):
+            flags = "".join(k[0].upper() if c[k] else k[0] for k in ("shoulder", "elbow",
+                                                                    "wrist"))
+            print(f"  #{n:<7} {x:.4f} {y:.4f} {z:.4f}  "
+                  + " ".join(f"{math.degrees(v):8.2f}" for v in q) + f"  {flags}  {sp:g}")
+        return
     print("path:")
     for (x, y, z), n in zip(result["waypoints"], result["points"], strict=True):
         print(f"  #{n:<7} {x:.4f} {y:.4f} {z:.4f}")
