@@ -160,8 +160,9 @@ class PlanDoc(TypedDict):
     (joint interpolation between the two vertices' joints)."""
     spin_deg: NotRequired[list[float]]
     """Per vertex the tool's turn about its own z from the requested orientation."""
-    min_link_clearance: NotRequired[float]
-    """Certified least clearance of every link and the tool mesh over the whole motion."""
+    min_link_clearance: NotRequired[float | None]
+    """Certified least clearance of every link and the tool mesh over the whole motion
+    (null: no obstacle)."""
     robot_checks: NotRequired[RobotChecksDoc]
     """What the arm's certificate checked."""
 
@@ -315,7 +316,7 @@ class PlanReport:
                                  "wrist": bool(f[2])} for f in np.asarray(arm.flags)]
         doc["motions"] = [str(m) for m in arm.motions]
         doc["spin_deg"] = [float(s) for s in arm.spin_deg]
-        doc["min_link_clearance"] = float(arm.min_link_clearance)
+        doc["min_link_clearance"] = _finite(arm.min_link_clearance)
         checks = self.robot_checks or {}
         doc["robot_checks"] = {"samples": int(checks.get("samples", arm.samples)),
                                "segments": int(checks.get("segments", len(arm.motions))),

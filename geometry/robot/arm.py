@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -192,6 +193,15 @@ def _hybrid(collider: ArmCollider, q: F64, margin: float) -> F64:
         exact = collider.clearances(q[rows], only=low[rows])
         lb[rows] = np.where(low[rows], np.maximum(lb[rows], exact), lb[rows])
     return lb
+
+
+def _clearances_at(collider: ArmCollider, margin: float) -> Callable[[F64], F64]:
+    """The certificate's clearance function for one margin (see :func:`_hybrid`)."""
+
+    def clear(q: F64) -> F64:
+        return _hybrid(collider, q, margin)
+
+    return clear
 
 
 class Arm:
@@ -496,8 +506,8 @@ class Arm:
             coll, bound = self._joint_checker()
             cert = None
             for level in self._levels():
-                cert = certify_joint_motion(q0, q1, lambda q, m=level: _hybrid(coll, q, m),
-                                            bound, margin=level)
+                cert = certify_joint_motion(q0, q1, _clearances_at(coll, level), bound,
+                                            margin=level)
                 if cert.certified:
                     break
             assert cert is not None
@@ -509,7 +519,7 @@ class Arm:
         levels = self._levels()
         first = levels[0]
         cert, qs = certify_linear_motion(self.kin, q0, b0, b1,
-                                         lambda q: _hybrid(self.collider, q, first),
+                                         _clearances_at(self.collider, first),
                                          self.bound, margin=first, chord=CHORD)
         if cert.reason == "ik":
             return cert, "unreachable"
@@ -517,8 +527,8 @@ class Arm:
             if cert.certified:
                 break
             # the same IK samples, a lower level (as certify_linear_motion does it)
-            c = certify_path(qs, lambda q, m=level: _hybrid(self.collider, q, m),
-                             self.bound, margin=level + CHORD)
+            c = certify_path(qs, _clearances_at(self.collider, level), self.bound,
+                             margin=level + CHORD)
             cert = replace(c, min_clearance=c.min_clearance - CHORD)
         why = self._on_branch(qs, b0, b1, slot)
         if not why and np.abs(np.angle(np.exp(1j * (qs[-1] - q1)))).max() > 1e-6:

@@ -315,3 +315,15 @@ def test_grid_json_counts_robot_movement_points(tmp_path, capsys):
     path.write_text(json.dumps(doc))
     assert main(["grid", str(path), "--json", "--quiet"]) == 0
     assert "robot_points" not in json.loads(capsys.readouterr().out)
+
+
+def test_a_robot_plan_without_obstacles_is_valid_json():
+    scene = antpath.load_scene({
+        "workspace": {"min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.6]}, "pitch": 0.1,
+        "tool": {"sphere": 0.02},
+        "robot": {"model": "khi-rs013n", "base": {"position": [0, -0.9, 0],
+                                                   "rotation_deg": [0, 0, 90]},
+                  "tcp": {"position": [0, 0, 0.15]}}})
+    doc = antpath.Planner(scene).plan([(0.0, 0.0, 0.3), (0.2, 0.2, 0.3)], seed=1).to_doc()
+    assert doc["min_link_clearance"] is None  # nothing to hit
+    json.dumps(doc, allow_nan=False)
