@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -50,6 +51,7 @@ from antpath.geometry.robot.motion import (
     MotionCertificate,
     certify_joint_motion,
     certify_linear_motion,
+    certify_path,
 )
 from antpath.geometry.robot.spec import RobotSpec
 
@@ -169,6 +171,10 @@ def _tool_polyhedron(kind: str, size: F64, tcp: F64) -> tuple[F64, I64]:
     return v @ tcp[:3, :3].T + tcp[:3, 3], f
 
 
+#: Clearances beyond the margin a motion's certificate is asked for first (metres).
+REPORT_MARGINS = (0.01, 0.002)
+#: certify_linear_motion's chord: the controller's path within this of the certified one.
+CHORD = 1e-4
 #: A body whose sphere bound is at most this above the margin is measured by python-fcl.
 EXACT_BELOW = 2e-3
 
@@ -187,6 +193,15 @@ def _hybrid(collider: ArmCollider, q: F64, margin: float) -> F64:
         exact = collider.clearances(q[rows], only=low[rows])
         lb[rows] = np.where(low[rows], np.maximum(lb[rows], exact), lb[rows])
     return lb
+
+
+def _clearances_at(collider: ArmCollider, margin: float) -> Callable[[F64], F64]:
+    """The certificate's clearance function for one margin (see :func:`_hybrid`)."""
+
+    def clear(q: F64) -> F64:
+        return _hybrid(collider, q, margin)
+
+    return clear
 
 
 class Arm:
@@ -312,7 +327,17 @@ class Arm:
             if exact:
                 clear, _ = self.collider.check(qq[todo, cols])
             else:
-                clear = self.collider.screen(qq[todo, cols]).clear
+                scr = self.collider.screen(qq[todo, cols])
+                clear = scr.clear
+                # a refused body b rides on joints 1..b only: every candidate of the cell
+                # with the same first b joints (other spins turn joint 6 alone) fails too
+                fail = np.flatnonzero(~clear)
+                if len(fail):
+                    b = np.minimum(self.collider.frame[scr.body[fail]], 6)
+                    rows, picked = todo[fail], qq[todo[fail], cols[fail]]
+                    same = np.abs(qq[rows] - picked[:, None, :]) < 1e-9     # (F, C, 6)
+                    lead = np.arange(6)[None, None, :] < b[:, None, None]
+                    valid[rows] &= ~np.all(same | ~lead, axis=2)
             out[todo[clear]] = OK
             nxt[todo] = cols + 1
             todo = todo[~clear]
@@ -461,25 +486,50 @@ class Arm:
             return "joint-limit"
         return ""
 
+    def _levels(self) -> list[float]:
+        """The margins a certificate is asked for in turn, highest first.
+
+        The report's least clearance is the first it proves: the bisection stops as soon as
+        an interval clears the margin it was asked for.
+        """
+        return [self.margin + m for m in REPORT_MARGINS] + [self.margin]
+
     def certify_segment(self, q0: F64, q1: F64, p0: F64, p1: F64, r0: F64, r1: F64,
                         slot: int, motion: str) -> tuple[MotionCertificate, str]:
-        """Certify one motion; returns the certificate and '' or the reason it fails."""
+        """Certify one motion; returns the certificate and '' or the reason it fails.
+
+        The certificate is asked first for :data:`REPORT_MARGINS` beyond the margin, then
+        for the margin itself: its ``min_clearance`` is a certified lower bound, the
+        tightest of those levels it proves.
+        """
         if motion == "joint":
             coll, bound = self._joint_checker()
-
-            def clear(q: F64) -> F64:
-                return _hybrid(coll, q, self.margin)
-
-            cert = certify_joint_motion(q0, q1, clear, bound, margin=self.margin)
+            cert = None
+            for level in self._levels():
+                cert = certify_joint_motion(q0, q1, _clearances_at(coll, level), bound,
+                                            margin=level)
+                if cert.certified:
+                    break
+            assert cert is not None
             return cert, "" if cert.certified else f"arm-collision ({cert.reason})"
         t0, t1 = np.eye(4), np.eye(4)
         t0[:3, :3], t0[:3, 3] = r0, p0
         t1[:3, :3], t1[:3, 3] = r1, p1
         b0, b1 = self.base_inv @ t0, self.base_inv @ t1
-        cert, qs = certify_linear_motion(self.kin, q0, b0, b1, self.clearances, self.bound,
-                                         margin=self.margin)
+        levels = self._levels()
+        first = levels[0]
+        cert, qs = certify_linear_motion(self.kin, q0, b0, b1,
+                                         _clearances_at(self.collider, first),
+                                         self.bound, margin=first, chord=CHORD)
         if cert.reason == "ik":
             return cert, "unreachable"
+        for level in levels[1:]:
+            if cert.certified:
+                break
+            # the same IK samples, a lower level (as certify_linear_motion does it)
+            c = certify_path(qs, _clearances_at(self.collider, level), self.bound,
+                             margin=level + CHORD)
+            cert = replace(c, min_clearance=c.min_clearance - CHORD)
         why = self._on_branch(qs, b0, b1, slot)
         if not why and np.abs(np.angle(np.exp(1j * (qs[-1] - q1)))).max() > 1e-6:
             why = "branch-jump"
@@ -588,6 +638,10 @@ class Arm:
             if d > reach:
                 return (f"out of the {label}'s reach {pointing} ({d:.2f} m from the "
                         f"shoulder, reach {reach:.2f} m)")
+            least = self.kin.least_reach()
+            if d < least:
+                return (f"too close to the {label}'s shoulder {pointing} ({d:.2f} m from "
+                        f"it, the least reach {least:.2f} m)")
             return (f"no pose of the {label} reaches it {pointing} (the wrist centre is "
                     f"{d:.2f} m from the shoulder, reach {reach:.2f} m)")
         if code == JOINT_LIMIT:
