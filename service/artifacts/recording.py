@@ -314,8 +314,10 @@ TOOL_MESH_INDEX = -1
 
 
 def mesh_sources(scene: Scene) -> list[tuple[int, Any]]:
-    """``(obstacle index, MeshSource)`` for every mesh obstacle of a scene, and the robot's
-    ``tool_mesh`` as index :data:`TOOL_MESH_INDEX`."""
+    """List ``(obstacle index, MeshSource)`` for every mesh obstacle of a scene.
+
+    The robot's ``tool_mesh`` comes last, as index :data:`TOOL_MESH_INDEX`.
+    """
     out = []
     for i, ob in enumerate(getattr(scene, "obstacles", ())):
         src = getattr(ob, "source", None)
@@ -676,9 +678,11 @@ class PlanRecorder(Observer):
 
 
     def _write_arm(self, doc: Mapping[str, Any], ns: int) -> None:
-        """The arm along the motion (``/robot/tf``): at every path vertex (the result's
-        ``joints``) or every sample of its ``trajectory``, stamped from ``ns`` on
-        (:func:`robot_recording.motion_samples`)."""
+        """Write the arm along the motion (``/robot/tf``).
+
+        At every path vertex (the result's ``joints``) or every sample of its
+        ``trajectory``, stamped from ``ns`` on (:func:`robot_recording.motion_samples`).
+        """
         robot = getattr(self.scene, "robot", None)
         if robot is None:
             return

@@ -212,6 +212,8 @@ class PoseIn(_In):
 
 
 class OrientationIn(_In):
+    """The tool frame in the scene for the whole path (fixed-axis X-Y-Z degrees)."""
+
     rotation_deg: Vec3 = Field(default=(180.0, 0.0, 0.0),
                                description="the tool frame in the scene (default: z down)")
     spin: Literal["fixed", "free"] = Field(
@@ -220,8 +222,11 @@ class OrientationIn(_In):
 
 
 class RobotEntryIn(_In):
-    """The arm that carries the tool (docs/robot.md): a built-in ``model`` or an uploaded
-    robot by ``robot_id`` (``POST /robots``); a URDF path is a CLI-only spelling."""
+    """The arm that carries the tool (docs/robot.md).
+
+    A built-in ``model`` or an uploaded robot by ``robot_id`` (``POST /robots``); a URDF path
+    is a CLI-only spelling.
+    """
 
     model: Annotated[str, Field(min_length=1, max_length=128)] | None = Field(
         None, description="a built-in robot (GET /robots): khi-rs013n, khi-rs007n")

@@ -21,6 +21,8 @@ Matrix4 = list[list[float]]
 
 
 class JointOut(BaseModel):
+    """One revolute joint and its limits."""
+
     name: str = Field(description="the URDF joint name")
     lower: float = Field(description="position limit, radians")
     upper: float = Field(description="position limit, radians")
@@ -30,6 +32,8 @@ class JointOut(BaseModel):
 
 
 class LinkOut(BaseModel):
+    """One body of the arm and where its mesh is served."""
+
     name: str = Field(description="the URDF link name of the body (fixed links merged in)")
     body: int = Field(description="0 the base (root link), 1..6 the child of joint 1..6")
     triangles: int = Field(description="collision triangles (0: no geometry)")
@@ -38,8 +42,10 @@ class LinkOut(BaseModel):
 
 
 class RobotOut(BaseModel):
-    """An arm a scene's ``robot`` can name (``model`` for a built-in, ``robot_id`` for an
-    uploaded one)."""
+    """An arm a scene's ``robot`` can name.
+
+    ``model`` names a built-in one, ``robot_id`` an uploaded one.
+    """
 
     id: str = Field(description="the built-in model name, or the sha256 of an upload's "
                                 "content")
@@ -63,6 +69,8 @@ class RobotOut(BaseModel):
 
 
 class RobotList(BaseModel):
+    """The robots a scene can name."""
+
     items: list[RobotOut] = Field(description="the built-in robots, then the uploaded ones "
                                               "(oldest first)")
     total: int

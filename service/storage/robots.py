@@ -77,6 +77,7 @@ def _folder_files(root: Any) -> MeshFiles:
 
 
 def parse_limits(text: str | None, where: str) -> dict[str, Any] | None:
+    """Parse a ``joint_limits.yaml`` text (None: there is none) into its mapping."""
     if text is None:
         return None
     try:
@@ -317,6 +318,9 @@ def robot_loader(*, base_dir: Path | None = None, store: Any = None) -> RobotLoa
 
 
 def file_robot_loader(base: Path) -> RobotLoader:
-    """The :data:`RobotLoader` of the CLI and the facade: ``model`` or ``urdf`` (relative
-    to ``base``, the scene file's folder); ``robot_id`` is the API's and refused here."""
+    """The :data:`RobotLoader` of the CLI and the facade.
+
+    ``model`` or ``urdf`` (relative to ``base``, the scene file's folder); ``robot_id`` is
+    the API's and refused here.
+    """
     return robot_loader(base_dir=Path(base))

@@ -146,10 +146,12 @@ class SceneRow:
 
 @dataclass(frozen=True)
 class RobotRow:
-    """An uploaded robot: ``urdf`` is the URDF's path inside its folder
-    (``robots/<id>/``), ``size`` the bytes of all its files, ``files`` their number,
-    ``summary`` what ``GET /robots/{id}`` says of it (joints, links: listed without loading
-    the model)."""
+    """An uploaded robot, as the index holds it.
+
+    ``urdf`` is the URDF's path inside its folder (``robots/<id>/``), ``size`` the bytes of
+    all its files, ``files`` their number, ``summary`` what ``GET /robots/{id}`` says of it
+    (joints, links: listed without loading the model).
+    """
 
     id: str
     name: str
@@ -420,10 +422,12 @@ class Store:
         return self._own(self.robots_dir / robot_id)
 
     def find_robot(self, robot_id: str) -> RobotRow | None:
+        """The uploaded robot of an id, or None."""
         rows = self._query("SELECT * FROM robots WHERE id=?", (robot_id,))
         return _robot(rows[0]) if rows else None
 
     def get_robot(self, robot_id: str) -> RobotRow:
+        """The uploaded robot of an id; :class:`NotFound` when there is none."""
         row = self.find_robot(robot_id)
         if row is None:
             raise NotFound(f"no robot {robot_id!r}", field="robot_id")
@@ -431,9 +435,11 @@ class Store:
 
     def add_robot(self, robot_id: str, name: str, filename: str, urdf: str,
                   files: dict[str, bytes], summary: dict[str, Any]) -> tuple[RobotRow, bool]:
-        """Store a validated robot's files once (``robots/<id>/<path>``); returns the row
-        and whether it was new. The folder is written under a temporary name (every file
-        fsynced) and renamed, so a listed robot's folder is always complete."""
+        """Store a validated robot's files once (``robots/<id>/<path>``).
+
+        The folder is written under a temporary name (every file fsynced) and renamed, so a
+        listed robot's folder is always complete. Returns the row and whether it was new.
+        """
         old = self.find_robot(robot_id)
         if old is not None:
             return old, False

@@ -42,8 +42,10 @@ def mesh_out(row: MeshRow) -> MeshOut:
 
 
 def scene_out(row: SceneRow, store: Store | None = None) -> SceneOut:
-    """The API model of a stored scene row (its grid's counts and the document; with the
-    store, a robot scene's ``robot_points`` counts once computed)."""
+    """Build the API model of a stored scene row (its grid's counts and the document).
+
+    With the store, a robot scene's ``robot_points`` counts once they are computed.
+    """
     g = row.grid
     counts = None
     if store is not None and row.doc.get("robot") is not None:

@@ -81,8 +81,10 @@ def robot_out(robot_id: str, model: RobotModel, row: RobotRow | None) -> RobotOu
 
 
 def robot_list(store: Store) -> RobotList:
-    """The built-in robots, then the uploaded ones (oldest first; from their stored
-    summaries, no model loaded)."""
+    """List the built-in robots, then the uploaded ones.
+
+    Uploads come oldest first, from their stored summaries (no model loaded).
+    """
     items = [robot_out(name, builtin_model(name), None) for name in BUILTIN]
     items += [stored_out(row) for row in store.list_robots()]
     return RobotList(items=items, total=len(items))

@@ -1,5 +1,8 @@
-"""Robots: the built-in arms and uploaded ones (a zip of a URDF and its meshes), their
-summaries, link meshes and forward kinematics."""
+"""Robots: the built-in arms and uploaded ones.
+
+An upload is a zip of a URDF and its meshes; each robot has a summary, link meshes and
+forward kinematics.
+"""
 
 from __future__ import annotations
 
@@ -32,6 +35,7 @@ LinkPath = Annotated[str, PathParam(min_length=1, max_length=256)]
 @robots.get("", operation_id="list_robots", response_model=RobotList,
             responses=openapi_responses())
 async def list_robots(store: StoreDep) -> RobotList:
+    """The built-in robots, then the uploaded ones (oldest first)."""
     return await asyncio.to_thread(robot_list, store)
 
 
@@ -45,6 +49,11 @@ async def upload_robot(request: Request, store: StoreDep, response: Response,
                        filename: Annotated[str | None, Query(
                            max_length=255, description="file name of a raw upload")] = None,
                        ) -> RobotOut:
+    """Validate a robot zip and store it once by its content.
+
+    One URDF, a serial 6-axis chain, every mesh it names; 201 when new, 200 with the same id
+    when already stored.
+    """
     name, data = await read_upload(request, filename or "robot.zip")
     out, created = await asyncio.to_thread(ingest_robot, store, name, data)
     response.status_code = 201 if created else 200
@@ -55,6 +64,7 @@ async def upload_robot(request: Request, store: StoreDep, response: Response,
 @robots.get("/{robot_id}", operation_id="get_robot", response_model=RobotOut,
             responses=openapi_responses(404))
 async def get_robot(store: StoreDep, robot_id: IdPath) -> RobotOut:
+    """One robot: its joints and limits, links and where their meshes are served."""
     if robot_id not in BUILTIN:
         return stored_out(store.get_robot(robot_id))
     model, row = await asyncio.to_thread(robot_model, store, robot_id)
@@ -68,6 +78,7 @@ async def get_robot(store: StoreDep, robot_id: IdPath) -> RobotOut:
                                             "link's frame (metres)"},
                        **openapi_responses(404)})
 async def get_robot_link(store: StoreDep, robot_id: IdPath, link: LinkPath) -> Response:
+    """One link's collision mesh (binary STL, its frame, metres); by name or body 0..6."""
     model, _ = await asyncio.to_thread(robot_model, store, robot_id)
     name, data = await asyncio.to_thread(link_stl, model, link)
     return Response(data, media_type="model/stl",
@@ -79,5 +90,6 @@ async def get_robot_link(store: StoreDep, robot_id: IdPath, link: LinkPath) -> R
              summary="Where every link is for given joint angles",
              responses=openapi_responses(404))
 async def forward_kinematics(store: StoreDep, robot_id: IdPath, body: FkIn) -> FkOut:
+    """Every link's pose and the TCP's for each configuration, in the scene."""
     model, _ = await asyncio.to_thread(robot_model, store, robot_id)
     return await asyncio.to_thread(robot_fk, robot_id, model, body)

@@ -77,5 +77,6 @@ async def get_scene_pre_txt(store: StoreDep, jobs: JobsDep, scene_id: IdPath) ->
             responses=openapi_responses(404, 409))
 async def get_scene_robot_points(store: StoreDep, jobs: JobsDep,
                                  scene_id: IdPath) -> RobotPointsOut:
+    """Every free cell of a robot scene: a movement point for the arm, or why not."""
     row = store.get_scene(scene_id)
     return await asyncio.to_thread(robot_points, store, jobs, row)
