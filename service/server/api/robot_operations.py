@@ -205,8 +205,10 @@ def _statuses(store: Store, jobs: Any, row: SceneRow) -> np.ndarray:
 
     write_atomic(path, write)
     counts = {name: int(np.count_nonzero(status == i)) for i, name in enumerate(POINT_REASONS)}
-    write_atomic(store.robot_counts_path(row.content_hash),
-                 lambda f: f.write(json.dumps(counts).encode("utf-8")))
+    def write_counts(f: Any) -> None:
+        f.write(json.dumps(counts).encode("utf-8"))
+
+    write_atomic(store.robot_counts_path(row.content_hash), write_counts)
     return status
 
 
