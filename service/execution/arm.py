@@ -25,7 +25,7 @@ from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
 from antpath.aco.result import LegResult, PlanResult
 from antpath.geometry.collision import Certificate, World
 from antpath.geometry.compact import mask_of_endpoints
-from antpath.geometry.errors import RobotError
+from antpath.geometry.errors import AntpathError, RobotError
 from antpath.geometry.grid import Grid, make_grid
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
@@ -167,7 +167,7 @@ def _replan_leg(arm: Arm, grid: Grid, world: World, checked: ValidatedPlan,
                                  taut_budget=checked.taut_budget))
         res = aco.solve(sub, plan, segment_free=_arm_segments(arm, grid, world),
                         rng=np.random.default_rng(seed))
-    except Exception:  # noqa: BLE001 (no path within the band: try a wider one)
+    except AntpathError:  # no path within the band: a wider one is tried
         return None
     new = res.legs[0]
     return replace(new, from_index=leg.from_index, to_index=leg.to_index)
