@@ -116,3 +116,27 @@ def test_target_problems_say_why_in_one_line():
     up = arm_for([0, 0, 0])
     msg = up.target_problem(np.array([0.0, 0.3, 0.1]))
     assert "rotation_deg [0, 0, 0]" in msg
+
+
+def test_tilt_allows_the_tool_axis_within_the_stated_angle():
+    scene = antpath.load_scene({
+        "workspace": {"min": [-0.6, -0.3, 0.0], "max": [0.6, 0.7, 0.7]}, "pitch": 0.1,
+        "tool": {"sphere": 0.02},
+        "robot": {"model": "khi-rs007n", "base": {"position": [0, -0.45, 0],
+                                                   "rotation_deg": [0, 0, 90]},
+                  "tcp": {"position": [0, 0, 0.1]},
+                  "orientation": {"rotation_deg": [180, 0, 0], "spin": "free",
+                                  "tilt_deg": 15}}})
+    arm = Arm(scene.robot, World(scene))
+    assert arm.n_orientations == 12 * 5
+    axes = arm.rotations[:, :, 2]
+    angle = np.degrees(np.arccos(np.clip(axes @ np.array([0, 0, -1.0]), -1, 1)))
+    np.testing.assert_allclose(np.sort(np.unique(np.round(angle, 9))), [0.0, 15.0])
+    path = np.array([[-0.2, 0.0, 0.2], [0.0, 0.1, 0.25], [0.2, 0.2, 0.2]])
+    out = arm.follow(path)
+    assert isinstance(out, ArmPath)
+    tcp = scene.robot.base @ arm.kin.tcp_pose(out.joints)
+    got = np.degrees(np.arccos(np.clip(tcp[:, :3, 2] @ np.array([0, 0, -1.0]), -1, 1)))
+    np.testing.assert_allclose(got, out.tilt_deg, atol=1e-6)
+    assert np.all(got <= 15.0 + 1e-6)
+    np.testing.assert_allclose(tcp[:, :3, 3], path, atol=1e-9)
