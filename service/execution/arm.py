@@ -246,5 +246,8 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
         result = _splice(result, legs)
         cert = world.certify(result.waypoints)
         if not cert.safe:  # the leg's segments were tested; a failure here is a bug
-            raise RuntimeError(f"the replanned leg {k} touches an obstacle (a bug)")
+            from antpath.service.execution.planning import UnsafePathError
+
+            raise UnsafePathError(f"the leg {k} planned again for the arm touches an obstacle; "
+                                  "this is a bug, please report it with the recording")
         replanned.append(k)
