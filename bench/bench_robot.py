@@ -137,6 +137,8 @@ def run_plan(*, quick: bool = False, runs: int = 3) -> Section:
     worst2 = max(f[1] for f in figures.values())
     sec.target("RS013N workcell plan with the robot <= 30 s (first plan, from nothing)",
                worst1 <= 30.0, f"{worst1:.1f} s")
+    sec.target("... and with every free cell's robot movement point evaluated too <= 30 s",
+               worst1 + t_points <= 30.0, f"{worst1 + t_points:.1f} s")
     sec.target("a second plan on the same scene <= 5 s", worst2 <= 5.0, f"{worst2:.2f} s")
     return sec
 
