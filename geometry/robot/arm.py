@@ -258,7 +258,6 @@ class Arm:
         cos = np.clip((np.trace(rel, axis1=2, axis2=3) - 1) / 2, -1.0, 1.0)
         #: (K, K) degrees between the tool frames
         self.turn = np.degrees(np.arccos(cos))
-        self.checks = {"samples": 0, "segments": 0, "seconds": 0.0}
 
     @property
     def n_orientations(self) -> int:
@@ -593,7 +592,6 @@ class Arm:
                         self.rotations[frames[i + 1][b]], int(slots[i][a]), motion)
                     checked[key] = (cert, why)
                     samples += cert.samples
-                    self.checks["segments"] += 1
                 cert, why = checked[key]
                 if why:
                     failures.append(ArmFailure(i, "segment", why))
@@ -611,8 +609,6 @@ class Arm:
             q = np.stack(qs)
             fr = np.array([frames[i][n] for i, n in enumerate(nodes)], np.int64)
             secs = time.perf_counter() - t_start
-            self.checks["samples"] += samples
-            self.checks["seconds"] += secs
             return ArmPath(joints=q, flags=self.kin.flags(q), spin_deg=self.spin[fr].copy(),
                            tilt_deg=self.tilt[fr].copy(), motions=tuple(motions),
                            min_link_clearance=float(worst), samples=samples, seconds=secs,

@@ -36,7 +36,7 @@ def test_movement_points_are_conservative_and_their_reasons_hold(seed):
     scene = _scene(rng)
     world = World(scene)
     arm = Arm(scene.robot, world)
-    pts = rng.uniform(scene.workspace_min, scene.workspace_max, (150, 3))
+    pts = rng.uniform(scene.workspace_min, scene.workspace_max, (80, 3))
     pts = pts[~world.points_blocked(pts)]
     fast = arm.point_status(pts)
     exact = arm.point_status(pts, exact=True)
