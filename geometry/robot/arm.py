@@ -390,7 +390,7 @@ class Arm:
         return q, ok
 
     def _ladder(self, configs: list[F64], slots: list[I64], frames: list[I64],
-                banned: set[tuple[int, int, int]], joint_ok: set[int],
+                banned: set[tuple[int, ...]], joint_ok: set[int],
                 start: F64 | None) -> tuple[list[int], list[F64], list[str]] | int:
         """Viterbi over the rungs.
 
@@ -415,9 +415,16 @@ class Arm:
             same = slots[i][:, None] == slots[i + 1][None, :]
             turn = self.turn[frames[i][:, None], frames[i + 1][None, :]]
             linear = within & same & (turn <= MAX_TURN_DEG + 1e-9)
-            for (seg, a, b) in banned:
-                if seg == i:
-                    linear &= ~((slots[i][:, None] == a) & (slots[i + 1][None, :] == b))
+            for ban in banned:  # (segment, slot, slot) or (segment, slot, frame, slot, frame)
+                if ban[0] != i:
+                    continue
+                if len(ban) == 3:
+                    linear &= ~((slots[i][:, None] == ban[1])
+                                & (slots[i + 1][None, :] == ban[2]))
+                else:
+                    linear &= ~((slots[i][:, None] == ban[1]) & (frames[i][:, None] == ban[2])
+                                & (slots[i + 1][None, :] == ban[3])
+                                & (frames[i + 1][None, :] == ban[4]))
             total = np.where(linear, cost[:, None] + step + 1e-3 * turn, np.inf)
             kind = np.full(total.shape, "linear")
             if i in joint_ok:
@@ -568,7 +575,7 @@ class Arm:
             i = int(bad[0])
             return ArmFailure(i, "vertex", POINT_REASONS[int(reason[i])])
         joints = set(range(len(path) - 1)) if joint_ok is None else set(joint_ok)
-        banned: set[tuple[int, int, int]] = set()
+        banned: set[tuple[int, ...]] = set()
         checked: dict[tuple[int, ...], tuple[MotionCertificate, str]] = {}
         failures: list[ArmFailure] = []
         samples = 0
@@ -597,7 +604,9 @@ class Arm:
                     failures.append(ArmFailure(i, "segment", why))
                     if motion == "joint":
                         joints.discard(i)
-                    else:
+                    elif why == "joint-limit":  # joint 6's equivalents: this spin pair only
+                        banned.add(key[:5])
+                    else:  # the arm's links or the branch: every spin of the branch pair
                         banned.add((i, int(slots[i][a]), int(slots[i + 1][b])))
                     failed = True
                     break
