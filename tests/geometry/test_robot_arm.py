@@ -140,3 +140,32 @@ def test_tilt_allows_the_tool_axis_within_the_stated_angle():
     np.testing.assert_allclose(got, out.tilt_deg, atol=1e-6)
     assert np.all(got <= 15.0 + 1e-6)
     np.testing.assert_allclose(tcp[:, :3, 3], path, atol=1e-9)
+
+
+def test_a_joint_move_is_certified_and_refused_through_an_obstacle():
+    from antpath.geometry.robot.kinematics import Kinematics, pose_matrix
+    from antpath.service.storage.robots import builtin_model
+
+    base = pose_matrix(np.array([0.0, -0.45, 0.0]), np.array([0.0, 0.0, 90.0]))
+    kin = Kinematics(builtin_model("khi-rs007n"))
+    q0 = np.array([0.3, 0.4, -1.2, 0.0, -0.8, 0.0])
+    q1 = np.array([-0.3, 0.2, -1.5, 0.0, -0.6, 0.5])
+    elbow = (base @ kin.forward(((q0 + q1) / 2)[None])[0, 3])[:3, 3]
+
+    def arm(obstacles):
+        scene = antpath.load_scene({
+            "workspace": {"min": [-0.6, -0.3, 0.0], "max": [0.6, 0.7, 0.7]}, "pitch": 0.1,
+            "tool": {"sphere": 0.02}, "obstacles": obstacles,
+            "robot": {"model": "khi-rs007n", "base": {"position": [0, -0.45, 0],
+                                                       "rotation_deg": [0, 0, 90]}}})
+        return Arm(scene.robot, World(scene))
+
+    p0 = (base @ kin.tcp_pose(q0[None])[0])[:3, 3]
+    p1 = (base @ kin.tcp_pose(q1[None])[0])[:3, 3]
+    eye = np.eye(3)
+    free = arm([])
+    cert, why = free.certify_segment(q0, q1, p0, p1, eye, eye, 0, "joint")
+    assert cert.certified and why == ""
+    blocked = arm([{"sphere": {"center": elbow.tolist(), "radius": 0.02}}])
+    cert, why = blocked.certify_segment(q0, q1, p0, p1, eye, eye, 0, "joint")
+    assert not cert.certified and why.startswith("arm-collision")
