@@ -27,6 +27,7 @@ from antpath.geometry.collision import Certificate, World
 from antpath.geometry.compact import mask_of_endpoints
 from antpath.geometry.errors import AntpathError, RobotError
 from antpath.geometry.grid import Grid, make_grid
+from antpath.geometry.lattice import endpoint_mask
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
 
@@ -84,9 +85,7 @@ def masked_grid(grid: Grid, keep: NDArray[np.bool_]) -> Grid:
         return make_grid(grid.workspace_min, grid.workspace_max, grid.cells,
                          grid.connectivity, obs8, moves=moves,
                          content_hash=grid.content_hash + ":arm")
-    table = np.asarray(grid.allowed, bool) & obs[None].T
-    mov = np.asarray(grid.mov)
-    table &= np.where(mov >= 0, obs[np.maximum(mov, 0)], False)
+    table = np.asarray(grid.allowed, bool) & endpoint_mask(np.asarray(grid.mov), obs8)
     return make_grid(grid.workspace_min, grid.workspace_max, grid.cells, grid.connectivity,
                      obs8, allowed=table, content_hash=grid.content_hash + ":arm")
 

@@ -327,3 +327,24 @@ def test_a_robot_plan_without_obstacles_is_valid_json():
     doc = antpath.Planner(scene).plan([(0.0, 0.0, 0.3), (0.2, 0.2, 0.3)], seed=1).to_doc()
     assert doc["min_link_clearance"] is None  # nothing to hit
     json.dumps(doc, allow_nan=False)
+
+
+@pytest.mark.parametrize("connectivity", ["26", "paper"])
+def test_masked_grid_removes_the_cells_and_their_moves(connectivity):
+    from antpath.geometry.grid import build_grid
+    from antpath.service.execution.arm import masked_grid
+
+    scene = antpath.load_scene({"workspace": {"min": [0, 0, 0], "max": [1, 1, 1]},
+                                "cells": [5, 5, 3], "connectivity": connectivity})
+    grid = build_grid(scene)
+    keep = np.ones(grid.n_points, bool)
+    keep[[7, 30]] = False
+    sub = masked_grid(grid, keep)
+    assert np.array_equal(np.asarray(sub.obs) == 1, keep)
+    mov, allowed = np.asarray(sub.mov), np.asarray(sub.allowed)
+    assert not allowed[[7, 30]].any()
+    assert not allowed[np.isin(mov, [8, 31])].any()  # 1-based numbers in mov
+    # every other move is kept
+    old = np.asarray(grid.allowed)
+    other = ~np.isin(mov, [8, 31]) & ~np.isin(np.arange(grid.n_points), [7, 30])[:, None]
+    assert np.array_equal(allowed[other], old[other])
