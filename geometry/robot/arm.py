@@ -258,7 +258,6 @@ class Arm:
         cos = np.clip((np.trace(rel, axis1=2, axis2=3) - 1) / 2, -1.0, 1.0)
         #: (K, K) degrees between the tool frames
         self.turn = np.degrees(np.arccos(cos))
-        self.checks = {"samples": 0, "segments": 0, "seconds": 0.0}
 
     @property
     def n_orientations(self) -> int:
@@ -391,7 +390,7 @@ class Arm:
         return q, ok
 
     def _ladder(self, configs: list[F64], slots: list[I64], frames: list[I64],
-                banned: set[tuple[int, int, int]], joint_ok: set[int],
+                banned: set[tuple[int, ...]], joint_ok: set[int],
                 start: F64 | None) -> tuple[list[int], list[F64], list[str]] | int:
         """Viterbi over the rungs.
 
@@ -416,9 +415,16 @@ class Arm:
             same = slots[i][:, None] == slots[i + 1][None, :]
             turn = self.turn[frames[i][:, None], frames[i + 1][None, :]]
             linear = within & same & (turn <= MAX_TURN_DEG + 1e-9)
-            for (seg, a, b) in banned:
-                if seg == i:
-                    linear &= ~((slots[i][:, None] == a) & (slots[i + 1][None, :] == b))
+            for ban in banned:  # (segment, slot, slot) or (segment, slot, frame, slot, frame)
+                if ban[0] != i:
+                    continue
+                if len(ban) == 3:
+                    linear &= ~((slots[i][:, None] == ban[1])
+                                & (slots[i + 1][None, :] == ban[2]))
+                else:
+                    linear &= ~((slots[i][:, None] == ban[1]) & (frames[i][:, None] == ban[2])
+                                & (slots[i + 1][None, :] == ban[3])
+                                & (frames[i + 1][None, :] == ban[4]))
             total = np.where(linear, cost[:, None] + step + 1e-3 * turn, np.inf)
             kind = np.full(total.shape, "linear")
             if i in joint_ok:
@@ -569,7 +575,7 @@ class Arm:
             i = int(bad[0])
             return ArmFailure(i, "vertex", POINT_REASONS[int(reason[i])])
         joints = set(range(len(path) - 1)) if joint_ok is None else set(joint_ok)
-        banned: set[tuple[int, int, int]] = set()
+        banned: set[tuple[int, ...]] = set()
         checked: dict[tuple[int, ...], tuple[MotionCertificate, str]] = {}
         failures: list[ArmFailure] = []
         samples = 0
@@ -593,13 +599,14 @@ class Arm:
                         self.rotations[frames[i + 1][b]], int(slots[i][a]), motion)
                     checked[key] = (cert, why)
                     samples += cert.samples
-                    self.checks["segments"] += 1
                 cert, why = checked[key]
                 if why:
                     failures.append(ArmFailure(i, "segment", why))
                     if motion == "joint":
                         joints.discard(i)
-                    else:
+                    elif why == "joint-limit":  # joint 6's equivalents: this spin pair only
+                        banned.add(key[:5])
+                    else:  # the arm's links or the branch: every spin of the branch pair
                         banned.add((i, int(slots[i][a]), int(slots[i + 1][b])))
                     failed = True
                     break
@@ -611,8 +618,6 @@ class Arm:
             q = np.stack(qs)
             fr = np.array([frames[i][n] for i, n in enumerate(nodes)], np.int64)
             secs = time.perf_counter() - t_start
-            self.checks["samples"] += samples
-            self.checks["seconds"] += secs
             return ArmPath(joints=q, flags=self.kin.flags(q), spin_deg=self.spin[fr].copy(),
                            tilt_deg=self.tilt[fr].copy(), motions=tuple(motions),
                            min_link_clearance=float(worst), samples=samples, seconds=secs,

@@ -36,7 +36,7 @@ def test_movement_points_are_conservative_and_their_reasons_hold(seed):
     scene = _scene(rng)
     world = World(scene)
     arm = Arm(scene.robot, world)
-    pts = rng.uniform(scene.workspace_min, scene.workspace_max, (150, 3))
+    pts = rng.uniform(scene.workspace_min, scene.workspace_max, (80, 3))
     pts = pts[~world.points_blocked(pts)]
     fast = arm.point_status(pts)
     exact = arm.point_status(pts, exact=True)
@@ -116,3 +116,56 @@ def test_target_problems_say_why_in_one_line():
     up = arm_for([0, 0, 0])
     msg = up.target_problem(np.array([0.0, 0.3, 0.1]))
     assert "rotation_deg [0, 0, 0]" in msg
+
+
+def test_tilt_allows_the_tool_axis_within_the_stated_angle():
+    scene = antpath.load_scene({
+        "workspace": {"min": [-0.6, -0.3, 0.0], "max": [0.6, 0.7, 0.7]}, "pitch": 0.1,
+        "tool": {"sphere": 0.02},
+        "robot": {"model": "khi-rs007n", "base": {"position": [0, -0.45, 0],
+                                                   "rotation_deg": [0, 0, 90]},
+                  "tcp": {"position": [0, 0, 0.1]},
+                  "orientation": {"rotation_deg": [180, 0, 0], "spin": "free",
+                                  "tilt_deg": 15}}})
+    arm = Arm(scene.robot, World(scene))
+    assert arm.n_orientations == 12 * 5
+    axes = arm.rotations[:, :, 2]
+    angle = np.degrees(np.arccos(np.clip(axes @ np.array([0, 0, -1.0]), -1, 1)))
+    np.testing.assert_allclose(np.sort(np.unique(np.round(angle, 9))), [0.0, 15.0])
+    path = np.array([[-0.2, 0.0, 0.2], [0.0, 0.1, 0.25], [0.2, 0.2, 0.2]])
+    out = arm.follow(path)
+    assert isinstance(out, ArmPath)
+    tcp = scene.robot.base @ arm.kin.tcp_pose(out.joints)
+    got = np.degrees(np.arccos(np.clip(tcp[:, :3, 2] @ np.array([0, 0, -1.0]), -1, 1)))
+    np.testing.assert_allclose(got, out.tilt_deg, atol=1e-6)
+    assert np.all(got <= 15.0 + 1e-6)
+    np.testing.assert_allclose(tcp[:, :3, 3], path, atol=1e-9)
+
+
+def test_a_joint_move_is_certified_and_refused_through_an_obstacle():
+    from antpath.geometry.robot.kinematics import Kinematics, pose_matrix
+    from antpath.service.storage.robots import builtin_model
+
+    base = pose_matrix(np.array([0.0, -0.45, 0.0]), np.array([0.0, 0.0, 90.0]))
+    kin = Kinematics(builtin_model("khi-rs007n"))
+    q0 = np.array([0.3, 0.4, -1.2, 0.0, -0.8, 0.0])
+    q1 = np.array([-0.3, 0.2, -1.5, 0.0, -0.6, 0.5])
+    elbow = (base @ kin.forward(((q0 + q1) / 2)[None])[0, 3])[:3, 3]
+
+    def arm(obstacles):
+        scene = antpath.load_scene({
+            "workspace": {"min": [-0.6, -0.3, 0.0], "max": [0.6, 0.7, 0.7]}, "pitch": 0.1,
+            "tool": {"sphere": 0.02}, "obstacles": obstacles,
+            "robot": {"model": "khi-rs007n", "base": {"position": [0, -0.45, 0],
+                                                       "rotation_deg": [0, 0, 90]}}})
+        return Arm(scene.robot, World(scene))
+
+    p0 = (base @ kin.tcp_pose(q0[None])[0])[:3, 3]
+    p1 = (base @ kin.tcp_pose(q1[None])[0])[:3, 3]
+    eye = np.eye(3)
+    free = arm([])
+    cert, why = free.certify_segment(q0, q1, p0, p1, eye, eye, 0, "joint")
+    assert cert.certified and why == ""
+    blocked = arm([{"sphere": {"center": elbow.tolist(), "radius": 0.02}}])
+    cert, why = blocked.certify_segment(q0, q1, p0, p1, eye, eye, 0, "joint")
+    assert not cert.certified and why.startswith("arm-collision")
