@@ -31,9 +31,9 @@ from antpath.geometry.robot.model import MeshFiles, RobotModel, build_model
 from antpath.geometry.robot.spec import RobotLoader, RobotSource, content_digest
 
 __all__ = ["BUILTIN", "BUILTIN_INFO", "LIMITS_KEY", "UrdfRobot", "builtin_model",
-           "builtin_source", "file_robot_loader", "load_robot", "mesh_reference_path",
-           "parse_limits", "robot_loader", "source_from_files", "stored_source", "urdf_model",
-           "urdf_source"]
+           "builtin_source", "file_robot_loader", "fixed_loader", "load_robot",
+           "mesh_reference_path", "parse_limits", "robot_loader", "scene_robot",
+           "source_from_files", "stored_source", "urdf_model", "urdf_source"]
 
 # model name -> (folder under service/robots, URDF file name)
 BUILTIN: dict[str, tuple[str, str]] = {
@@ -324,3 +324,34 @@ def file_robot_loader(base: Path) -> RobotLoader:
     the API's and refused here.
     """
     return robot_loader(base_dir=Path(base))
+
+
+def scene_robot(doc: Mapping[str, Any], *, store: Any = None,
+                base_dir: Path | None = None) -> RobotSource | None:
+    """The resolved robot of a scene document (None without a ``robot`` entry).
+
+    For jobs that run where the store is not (a worker of the executor seam): resolve here,
+    ship the :class:`RobotSource` (picklable: the model's arrays and, for a URDF robot, its
+    files) and hand :func:`fixed_loader` of it to ``parse_scene`` there.
+
+    Raises
+    ------
+    RobotError
+        As :func:`robot_loader` (``field`` ``robot.model``, ``robot.robot_id``, ...).
+    """
+    entry = doc.get("robot")
+    if not isinstance(entry, Mapping):
+        return None
+    key = next((k for k in ("model", "urdf", "robot_id") if entry.get(k) is not None), "model")
+    return robot_loader(base_dir=base_dir, store=store)(entry, f"robot.{key}")
+
+
+def fixed_loader(source: RobotSource | None) -> RobotLoader | None:
+    """A :data:`RobotLoader` that returns ``source`` (resolved elsewhere: :func:`scene_robot`)."""
+    if source is None:
+        return None
+
+    def load(entry: Mapping[str, Any], field: str) -> RobotSource:
+        return source
+
+    return load

@@ -327,3 +327,26 @@ def test_an_uploaded_robot_survives_a_restart_and_half_writes_are_swept(tmp_path
     assert again.get_robot(out.id).summary["joint_names"] == out.joint_names
     src = stored_source(again, out.id)
     assert src.model.joint_names == tuple(out.joint_names)
+
+
+def test_a_robot_resolved_in_one_place_parses_the_same_scene_elsewhere(
+        tmp_path: Path) -> None:
+    """scene_robot + fixed_loader: what a worker without the store parses with."""
+    import pickle
+
+    from antpath.geometry.scene import parse_scene
+    from antpath.service.server.api.robot_operations import ingest_robot
+    from antpath.service.storage.robots import fixed_loader, robot_loader, scene_robot
+    from antpath.service.storage.store import Store
+
+    store = Store(tmp_path)
+    out, _ = ingest_robot(store, "arm.zip", zipped(rs007n_files()))
+    doc = {**ROBOT_SCENE, "robot": {"robot_id": out.id, "base": ROBOT_SCENE["robot"]["base"]}}
+    here = parse_scene(doc, load_robot=robot_loader(store=store))
+    shipped = pickle.loads(pickle.dumps(scene_robot(doc, store=store)))
+    there = parse_scene(doc, load_robot=fixed_loader(shipped))
+    assert there.content_hash == here.content_hash
+    assert scene_robot({"workspace": {}}) is None and fixed_loader(None) is None
+    with pytest.raises(Exception, match="no uploaded robot") as err:
+        scene_robot({"robot": {"robot_id": "0" * 64}}, store=store)
+    assert err.value.field == "robot.robot_id"  # type: ignore[attr-defined]
