@@ -117,6 +117,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "startup": _lazy("bench_startup"),
     "robot": _lazy("bench_robot"),
     "search": _lazy("bench_search"),
+    "robot_plan": _lazy("bench_robot", part="plan"),
 }
 
 

@@ -80,7 +80,7 @@ def fcl_objects(world: World) -> list[fcl.CollisionObject]:
 
     if world._fcl is None:
         objs = []
-        for mesh in world._meshes:
+        for mesh in world.meshes:
             verts = mesh.tris.reshape(-1, 3)
             faces = np.arange(len(verts), dtype=np.int32).reshape(-1, 3)
             model = fcl.BVHModel()
@@ -172,7 +172,7 @@ def exact_clearance(world: World, a: F64, b: F64) -> float:
     h = np.asarray(tool.size, np.float64) if box else np.zeros(3)
     r = 0.0 if box else float(tool.size[0])
     best = np.inf
-    for mesh in world._meshes:
+    for mesh in world.meshes:
         best = min(best, clearance.mesh_clearance(a, b, mesh.tris, mesh.tri_lo, mesh.tri_hi,
                                                   box=box, h=h, r=r))
         if best == 0.0:
@@ -209,7 +209,7 @@ def certify(world: World, path: F64) -> Certificate:
     margin = world.safety_margin
     path = np.asarray(path, np.float64).reshape(-1, 3)
     inside = np.zeros(len(path), bool)
-    for mesh in world._meshes:
+    for mesh in world.meshes:
         box = np.all((path >= mesh.lo) & (path <= mesh.hi), axis=1)
         if box.any():
             inside[box] |= mesh.inside(path[box])

@@ -279,9 +279,3 @@ class MeshPart:
                                       rho=self.rho, tol=self.tol)
             out[np.unique(seg[idx[hit]])] = True
         return out
-
-
-
-# The old private name, still imported by geometry/robot/collision.py (edited elsewhere at
-# the time of the rename): to go once that module imports ``primitive``.
-_primitive = primitive

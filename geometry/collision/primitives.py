@@ -115,9 +115,3 @@ def prim_hits(code: int, prm: NDArray[np.float64], a: NDArray[np.float64],
         lower = ends - length * (hi - lo)
         out[i] = best <= tol or lower <= tol
     return out
-
-
-
-# The old private name, still imported by geometry/robot/collision.py (edited elsewhere at
-# the time of the rename): to go once that module imports ``prim_margin``.
-_prim_margin = prim_margin

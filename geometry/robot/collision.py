@@ -33,9 +33,10 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
+from antpath.geometry._threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
-from antpath.geometry.collision.parts import _primitive
-from antpath.geometry.collision.primitives import _prim_margin
+from antpath.geometry.collision.parts import primitive
+from antpath.geometry.collision.primitives import prim_margin
 from antpath.geometry.collision.world import World
 from antpath.geometry.errors import RobotError
 from antpath.geometry.robot.kinematics import IKSolutions, Kinematics, invert_pose
@@ -249,9 +250,9 @@ class _Field:
         self.prims = []
         for ob in scene.obstacles:
             if isinstance(ob, BoxObstacle | SphereObstacle | CylinderObstacle):
-                p = _primitive(ob, "sphere", np.zeros(1), 0.0)
+                p = primitive(ob, "sphere", np.zeros(1), 0.0)
                 self.prims.append((p.code, p.prm))
-        self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world._meshes]
+        self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world.meshes]
         self.markers = cKDTree(world.markers) if len(world.markers) else None
 
     def distance(self, p: F64, need: F64, *, exact: bool = True) -> F64:
@@ -265,7 +266,8 @@ class _Field:
         need = np.broadcast_to(np.asarray(need, np.float64), (len(p),))
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
-            np.minimum(out, _prim_margin(code, prm, p), out=out)
+            with threads_for(50.0 * len(p)):
+                np.minimum(out, prim_margin(code, prm, p), out=out)
         for mf in self.meshes:
             np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:
@@ -383,12 +385,44 @@ class ArmCollider:
         Screen
         """
         q = np.asarray(q, np.float64).reshape(-1, 6)
+        lb = self._sphere_bounds(q)
+        n = len(q)
+        k = np.argmin(lb, axis=1) if lb.shape[1] else np.zeros(n, np.int64)
+        low = lb[np.arange(n), k] if lb.shape[1] else np.full(n, np.inf)
+        return Screen(clear=low > self.margin, clearance=low,
+                      body=self._c_body[k] if lb.shape[1] else np.zeros(n, np.int64))
+
+    def body_bounds(self, q: F64) -> F64:
+        """Per body a lower bound of its clearance, from the screening's spheres.
+
+        Parameters
+        ----------
+        q : (N, 6) float64
+            Joint angles.
+
+        Returns
+        -------
+        (N, n_bodies) float64
+            The least sphere bound of each body (a coarse sphere's where it keeps more than
+            the margin, else its fine spheres'); ``inf`` for unchecked bodies. A valid lower
+            bound of the body's exact distance to the obstacles (the motion certificate
+            may use it in place of :meth:`clearances`).
+        """
+        q = np.asarray(q, np.float64).reshape(-1, 6)
+        lb = self._sphere_bounds(q)
+        out = np.full((len(q), self.n_bodies), np.inf)
+        for b in self.checked.tolist():
+            sel = self._c_body == b
+            if sel.any():
+                out[:, b] = lb[:, sel].min(axis=1)
+        return out
+
+    def _sphere_bounds(self, q: F64) -> F64:
+        """(N, S) lower bounds of the coarse spheres' clearances (fine where they fail)."""
         if len(q) > _CHUNK:
             # Strategy: chunks keep the per-sphere temporaries in cache
-            parts = [self.screen(q[i:i + _CHUNK]) for i in range(0, len(q), _CHUNK)]
-            return Screen(clear=np.concatenate([x.clear for x in parts]),
-                          clearance=np.concatenate([x.clearance for x in parts]),
-                          body=np.concatenate([x.body for x in parts]))
+            return np.concatenate([self._sphere_bounds(q[i:i + _CHUNK])
+                                   for i in range(0, len(q), _CHUNK)])
         n = len(q)
         poses = self.body_poses(q)
         # Strategy: coarse spheres of every configuration in one distance query; only the
@@ -415,10 +449,7 @@ class ArmCollider:
             least = np.full(len(bad), np.inf)
             np.minimum.at(least, pair, flb)
             lb[cfg, sph] = least
-        k = np.argmin(lb, axis=1) if lb.shape[1] else np.zeros(n, np.int64)
-        low = lb[np.arange(n), k] if lb.shape[1] else np.full(n, np.inf)
-        return Screen(clear=low > self.margin, clearance=low,
-                      body=self._c_body[k] if lb.shape[1] else np.zeros(n, np.int64))
+        return lb
 
     # ------------------------------------------------------------------ exact (FCL)
 
@@ -437,7 +468,7 @@ class ArmCollider:
                 objs.append(fcl.CollisionObject(model))
             self._fcl_bodies = objs
             # a point of every obstacle, to find an obstacle inside a body
-            pts = [mesh.tris[0, 0] for mesh in self.world._meshes]
+            pts = [mesh.tris[0, 0] for mesh in self.world.meshes]
             for ob in self.world.scene.obstacles:
                 if isinstance(ob, BoxObstacle):
                     pts.append((ob.min + ob.max) / 2)
@@ -454,13 +485,15 @@ class ArmCollider:
                                         1e-10 * max(ext, 1e-9), shell, oriented)
         return self._fcl_bodies
 
-    def clearances(self, q: F64) -> F64:
+    def clearances(self, q: F64, *, only: NDArray[np.bool_] | None = None) -> F64:
         """Each body's distance to the obstacles (python-fcl), many configurations.
 
         Parameters
         ----------
         q : (N, 6) float64
             Joint angles.
+        only : (N, n_bodies) bool, optional
+            Measure only these (configuration, body) pairs (the others are ``inf``).
 
         Returns
         -------
@@ -477,6 +510,8 @@ class ArmCollider:
         req, creq = fcl.DistanceRequest(), fcl.CollisionRequest()
         for i in range(len(q)):
             for b in self.checked.tolist():
+                if only is not None and not only[i, b]:
+                    continue
                 obj = bodies[b]
                 assert obj is not None
                 t = poses[i, b]
@@ -497,7 +532,7 @@ class ArmCollider:
         """A body vertex lies inside an obstacle mesh, or an obstacle point inside the body."""
         v = self.surfaces[b][0]
         p0 = (pose[:3, :3] @ v[0] + pose[:3, 3])[None]
-        for mesh in self.world._meshes:
+        for mesh in self.world.meshes:
             if np.all((p0 >= mesh.lo) & (p0 <= mesh.hi)) and mesh.inside(p0)[0]:
                 return True
         if len(self._ob_points):

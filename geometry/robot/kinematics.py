@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from antpath.geometry._threads import threads_for
 from antpath.geometry.robot._ik_kernel import ik_spherical
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 
@@ -362,6 +363,48 @@ class Kinematics:
         return _Home(w=w, p=p, m=f[-1], c0=wrist, p2=p2, p3=p3, f0=f0,
                      up_sign=1.0 if up >= 0 else -1.0, analytic=analytic)
 
+    # ------------------------------------------------------------------ reach
+
+    def shoulder_reach(self, poses: F64) -> tuple[F64, float]:
+        """How far the wrist centre of TCP poses is from the shoulder, and the arm's reach.
+
+        Parameters
+        ----------
+        poses : (N, 4, 4) float64
+            TCP poses in the base frame.
+
+        Returns
+        -------
+        distance : (N,) float64
+            Distance of each pose's wrist centre from the shoulder (the point of axis 2,
+            turned by joint 1 towards the wrist centre), metres.
+        reach : float
+            The most that distance can be: upper arm plus forearm (axis 2 to axis 3 to
+            the wrist centre), metres (the least is their difference,
+            :meth:`least_reach`).
+        """
+        h: _Home = self._home  # type: ignore[attr-defined]
+        flange = np.asarray(poses, np.float64).reshape(-1, 4, 4) @ self._tcp_inv  # type: ignore[attr-defined]
+        c0f = (invert_pose(h.m) @ np.append(h.c0, 1.0))[:3]
+        wc = np.einsum("nij,j->ni", flange[:, :3, :3], c0f) + flange[:, :3, 3]
+        w0, a0 = h.w[0], h.p[0]
+
+        def cyl(x: F64) -> tuple[F64, F64]:
+            r = x - a0
+            z = r @ w0
+            return np.linalg.norm(r - np.outer(z, w0), axis=1), z
+
+        rw, zw = cyl(wc)
+        r2, z2 = cyl(h.p2[None])
+        dist = np.hypot(rw - r2[0], zw - z2[0])
+        reach = float(np.linalg.norm(h.p3 - h.p2) + np.linalg.norm(h.c0 - h.p3))
+        return dist, reach
+
+    def least_reach(self) -> float:
+        """The least distance of the wrist centre from the shoulder: |upper arm - forearm|."""
+        h: _Home = self._home  # type: ignore[attr-defined]
+        return float(abs(np.linalg.norm(h.p3 - h.p2) - np.linalg.norm(h.c0 - h.p3)))
+
     # ------------------------------------------------------------------ flags
 
     def flags(self, q: F64) -> B:
@@ -399,10 +442,12 @@ class Kinematics:
         if self.analytic:
             h: _Home = self._home  # type: ignore[attr-defined]
             c0f = (invert_pose(h.m) @ np.append(h.c0, 1.0))[:3]
-            q, exists, within, meas, flags = ik_spherical(
-                np.ascontiguousarray(flange), np.ascontiguousarray(ref, np.float64), h.w,
-                h.p[0], c0f, h.c0, h.p2, h.p3, h.f0, h.up_sign,
-                np.ascontiguousarray(h.m[:3, :3]), self.model.lower, self.model.upper)
+            # about 10 us of serial work a pose: small batches stay on this thread
+            with threads_for(1e4 * n):
+                q, exists, within, meas, flags = ik_spherical(
+                    np.ascontiguousarray(flange), np.ascontiguousarray(ref, np.float64), h.w,
+                    h.p[0], c0f, h.c0, h.p2, h.p3, h.f0, h.up_sign,
+                    np.ascontiguousarray(h.m[:3, :3]), self.model.lower, self.model.upper)
             return self._solutions(q, exists, within, meas, flags)
         q, exists, meas = self._numeric(flange, ref)
         return self._finish(q, exists, meas, ref)

@@ -29,6 +29,7 @@ from typing import Any
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
 from antpath.geometry.grid import Grid, load_npz
+from antpath.geometry.robot.spec import RobotSource
 from antpath.geometry.scene import MeshObstacle, MeshSource, parse_scene
 from antpath.request import PlanRequest
 from antpath.service.artifacts.text import pitch_as_given
@@ -55,6 +56,7 @@ from antpath.service.execution.worker import (
 )
 from antpath.service.server.models import PlanIn, SceneIn, plan_request
 from antpath.service.server.problems import problem
+from antpath.service.storage.robots import robot_loader
 from antpath.service.storage.store import CANCEL_SHUTDOWN, PlanRow, SceneRow, Store, write_atomic
 
 log = logging.getLogger("antpath.jobs")
@@ -153,17 +155,20 @@ class Jobs:
 
         return self._grids.get_or_make(content_hash, load)
 
-    def _submit_build(self, doc: dict[str, Any], mesh_ids: tuple[str, ...]) -> cf.Future[Any]:
+    def _submit_build(self, doc: dict[str, Any], mesh_ids: tuple[str, ...],
+                      robot: RobotSource | None) -> cf.Future[Any]:
         meshes = {}
         for mid in mesh_ids:
             row, data = self.store.mesh_bytes(mid)
             meshes[mid] = MeshSource(name=row.filename, data=data, file_type=row.format)
-        return self.executor.submit(BuildJob(doc, meshes, self.max_cells, self.max_memory))
+        return self.executor.submit(BuildJob(doc, meshes, self.max_cells, self.max_memory,
+                                             robot))
 
     async def create_scene(self, body: SceneIn) -> tuple[SceneRow, bool]:
         """Validate a scene, build (or reuse) its grid, store it; (row, created)."""
         doc = body.to_doc()
         scene = await asyncio.to_thread(parse_scene, doc, load_mesh=mesh_loader(self.store),
+                                        load_robot=robot_loader(store=self.store),
                                         max_cells=self.max_cells,
                                         max_memory=self.max_memory)
         sid = scene_id_of(scene.content_hash)
@@ -173,12 +178,16 @@ class Jobs:
         path = self.store.grid_path(scene.content_hash)
         mesh_ids = tuple(ob.mesh_id for ob in scene.obstacles
                          if isinstance(ob, MeshObstacle) and ob.mesh_id)
+        tool = scene.robot.tool_mesh if scene.robot is not None else None
+        if tool is not None and tool.mesh_id and tool.mesh_id not in mesh_ids:
+            mesh_ids += (tool.mesh_id,)  # the tool body: stored with the scene, not deletable
         if path.exists():
             counts = grid_counts(await asyncio.to_thread(self.grid, scene.content_hash))
         else:
             fut = self._builds.get(scene.content_hash)
             if fut is None:
-                fut = self._submit_build(doc, mesh_ids)  # (no await: one build per hash)
+                fut = self._submit_build(  # (no await: one build per hash)
+                    doc, mesh_ids, None if scene.robot is None else scene.robot.source)
                 self._builds[scene.content_hash] = fut
                 fut.add_done_callback(self._build_done(scene.content_hash))
             try:
@@ -236,6 +245,7 @@ class Jobs:
         shared = self.executor.shared(scene_row.content_hash)
         if shared is None:
             scene = parse_scene(scene_row.doc, load_mesh=mesh_loader(self.store),
+                                load_robot=robot_loader(store=self.store),
                                 max_cells=None, max_memory=None)
             shared = self.executor.share(scene_row.content_hash,
                                          (scene, self.grid(scene_row.content_hash)))

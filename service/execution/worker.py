@@ -34,6 +34,7 @@ from antpath.aco import Observer, StageEvent
 from antpath.aco.errors import Cancelled
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
 from antpath.geometry.grid import Grid, build_grid, save_npz
+from antpath.geometry.robot.spec import RobotSource
 from antpath.geometry.scene import MeshSource, Scene, parse_scene
 from antpath.request import PlanRequest
 from antpath.service.errors import DataLost, UserError
@@ -41,6 +42,7 @@ from antpath.service.execution.cache import LRU
 from antpath.service.execution.executor import Link, Site
 from antpath.service.execution.planning import plan_report, solver_params
 from antpath.service.server.problems import from_exception, problem
+from antpath.service.storage.robots import fixed_loader
 from antpath.service.storage.store import CANCEL_SHUTDOWN, TMP_PREFIX, Store, fsync_dir
 
 log = logging.getLogger("antpath.worker")
@@ -181,6 +183,7 @@ class BuildJob:
     meshes: Mapping[str, MeshSource]
     max_cells: int | None
     max_memory: int | None = DEFAULT_MAX_MEMORY
+    robot: RobotSource | None = None
 
     def _load(self, ob: Mapping[str, Any], field: str) -> MeshSource:
         mid = ob.get("mesh_id")
@@ -191,7 +194,8 @@ class BuildJob:
     def run(self, site: Site, shared: Any = None) -> BuildOutcome:
         """Do the job on a worker at ``site``; its typed outcome."""
         try:
-            scene = parse_scene(self.doc, load_mesh=self._load, max_cells=self.max_cells,
+            scene = parse_scene(self.doc, load_mesh=self._load,
+                                load_robot=fixed_loader(self.robot), max_cells=self.max_cells,
                                 max_memory=self.max_memory)
             grid = build_grid(scene)
             buf = io.BytesIO()

@@ -10,8 +10,10 @@ from fastapi.responses import FileResponse
 from antpath.service.errors import DataLost
 from antpath.service.server.api.deps import BINARY, IdPath, JobsDep, Limit, Offset, StoreDep
 from antpath.service.server.api.operations import pre_txt_file, scene_out
+from antpath.service.server.api.robot_operations import robot_points
 from antpath.service.server.models import SceneIn, SceneList, SceneOut
 from antpath.service.server.problems import openapi_responses
+from antpath.service.server.robot_models import RobotPointsOut
 
 scenes = APIRouter(prefix="/scenes", tags=["scenes"])
 
@@ -25,7 +27,7 @@ async def create_scene(jobs: JobsDep, response: Response, body: SceneIn) -> Scen
     row, created = await jobs.create_scene(body)
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/scenes/{row.id}"
-    return scene_out(row)
+    return scene_out(row, jobs.store)
 
 
 @scenes.get("", operation_id="list_scenes", response_model=SceneList,
@@ -33,14 +35,14 @@ async def create_scene(jobs: JobsDep, response: Response, body: SceneIn) -> Scen
 async def list_scenes(store: StoreDep, limit: Limit = 100, offset: Offset = 0) -> SceneList:
     """A page of the scenes, oldest first, and how many there are in all."""
     rows, total = store.list_scenes(limit, offset)
-    return SceneList(items=[scene_out(r) for r in rows], total=total)
+    return SceneList(items=[scene_out(r, store) for r in rows], total=total)
 
 
 @scenes.get("/{scene_id}", operation_id="get_scene", response_model=SceneOut,
             responses=openapi_responses(404))
 async def get_scene(store: StoreDep, scene_id: IdPath) -> SceneOut:
     """One scene: its document, grid size and counts, pitch and meshes."""
-    return scene_out(store.get_scene(scene_id))
+    return scene_out(store.get_scene(scene_id), store)
 
 
 @scenes.get("/{scene_id}/grid.npz", operation_id="get_scene_grid", response_class=Response,
@@ -67,3 +69,14 @@ async def get_scene_pre_txt(store: StoreDep, jobs: JobsDep, scene_id: IdPath) ->
     path = await asyncio.to_thread(pre_txt_file, store, jobs, store.get_scene(scene_id))
     return FileResponse(path, media_type="text/plain; charset=us-ascii",
                         filename=f"{scene_id}.pre.txt")
+
+
+@scenes.get("/{scene_id}/robot-points", operation_id="get_scene_robot_points",
+            response_model=RobotPointsOut,
+            summary="The arm's movement points: every free cell, served or why not",
+            responses=openapi_responses(404, 409))
+async def get_scene_robot_points(store: StoreDep, jobs: JobsDep,
+                                 scene_id: IdPath) -> RobotPointsOut:
+    """Every free cell of a robot scene: a movement point for the arm, or why not."""
+    row = store.get_scene(scene_id)
+    return await asyncio.to_thread(robot_points, store, jobs, row)
