@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
-from antpath.geometry._threads import threads_for
+from antpath.geometry.threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
 from antpath.geometry.collision.parts import primitive
 from antpath.geometry.collision.primitives import prim_margin

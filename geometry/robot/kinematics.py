@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry._threads import threads_for
+from antpath.geometry.threads import threads_for
 from antpath.geometry.robot._ik_kernel import ik_spherical
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
 

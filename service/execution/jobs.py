@@ -25,6 +25,8 @@ import contextlib
 import functools
 import logging
 import uuid
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY
@@ -98,8 +100,14 @@ class Jobs:
         self.max_cells = max_cells
         self.max_memory = max_memory
         self.max_ant_walks = max_ant_walks
-        self.executor: Executor = executor if executor is not None else open_executor(
-            scheduler, workers=workers, data_dir=store.root)
+        # The executor is opened here and again by start() after a shutdown (an app's
+        # lifespan may run more than once: every test client runs it); one given by the
+        # caller is not reopened.
+        self._open: Callable[[], Executor] | None = None
+        if executor is None:
+            self._open = partial(open_executor, scheduler, workers=workers, data_dir=store.root)
+            executor = self._open()
+        self.executor: Executor = executor
         self._futures: dict[str, cf.Future[PlanOutcome]] = {}
         self._builds: dict[str, cf.Future[Any]] = {}
         self._grids: LRU[Grid] = LRU(8)
@@ -112,6 +120,16 @@ class Jobs:
         return self.executor.workers
 
     # -------------------------------------------------------------- lifecycle
+
+    def start(self) -> None:
+        """Open the executor again after :meth:`shutdown` (a no-op while it is open)."""
+        if not self._closing:
+            return
+        if self._open is None:
+            raise RuntimeError("the job manager was shut down and its executor was given")
+        self.executor = self._open()
+        self.executor.listen(self._on_event)
+        self._closing = False
 
     def warm_up(self) -> list[int]:
         """Start every worker (imports and JIT done once, before the first request)."""

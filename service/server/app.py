@@ -202,6 +202,7 @@ def create_app(data_dir: Path, *, max_upload: int = 64 * MiB, max_cells: int | N
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        await asyncio.to_thread(jobs.start)
         if warm:
             await asyncio.to_thread(jobs.warm_up)
         jobs.resume()
