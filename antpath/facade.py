@@ -80,20 +80,24 @@ def load_scene(source: str | Path | Mapping[str, Any], *, base_dir: str | Path |
     >>> scene.cells
     (10, 10, 10)
     """
-    from antpath.service.storage.robots import file_robot_loader
-    from antpath.service.storage.scenefile import file_mesh_loader, load_scene_file
+    from antpath.service.storage.scenefile import (
+        file_mesh_loader,
+        load_scene_file,
+        robot_loader_for,
+    )
 
     if isinstance(source, Mapping):
         base = Path(base_dir) if base_dir is not None else Path.cwd()
         return parse_scene(source, load_mesh=file_mesh_loader(base),
-                           load_robot=file_robot_loader(base), max_cells=max_cells,
+                           load_robot=robot_loader_for(source, base), max_cells=max_cells,
                            max_memory=max_memory)
     if base_dir is not None:
         from antpath.service.storage.scenefile import read_document
 
         doc = read_document(Path(source))
         return parse_scene(doc, load_mesh=file_mesh_loader(Path(base_dir)),
-                           load_robot=file_robot_loader(Path(base_dir)), max_cells=max_cells,
+                           load_robot=robot_loader_for(doc, Path(base_dir)),
+                           max_cells=max_cells,
                            max_memory=max_memory)
     return load_scene_file(source, max_cells=max_cells, max_memory=max_memory)
 

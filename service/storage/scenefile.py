@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -55,14 +56,24 @@ def file_mesh_loader(base: Path):
     return load
 
 
+def robot_loader_for(doc: Any, base: Path) -> Any:
+    """The file robot loader for a document with a ``robot`` entry, else None.
+
+    (The robot library, trimesh and yourdfpy are imported only for scenes with a robot.)
+    """
+    if not isinstance(doc, Mapping) or doc.get("robot") is None:
+        return None
+    from antpath.service.storage.robots import file_robot_loader
+
+    return file_robot_loader(base)
+
+
 def load_scene_file(path: str | Path, *, max_cells: int | None = None,
                     max_memory: int | None = DEFAULT_MAX_MEMORY,
                     budget_for: str = "plan") -> Scene:
     """Read and parse a scene file; mesh and URDF paths are relative to the file."""
-    from antpath.service.storage.robots import file_robot_loader
-
     p = Path(path)
     doc = read_document(p)
     return parse_scene(doc, load_mesh=file_mesh_loader(p.parent),
-                       load_robot=file_robot_loader(p.parent), max_cells=max_cells,
+                       load_robot=robot_loader_for(doc, p.parent), max_cells=max_cells,
                        max_memory=max_memory, budget_for=budget_for)
