@@ -5,7 +5,8 @@ A tour of ``n`` nodes is ``t`` of shape ``(n + 1,)`` with ``t[n] == t[0]``; edge
 possibly asymmetric matrices: the prefix sums ``F`` (forward) and ``B`` (backward) of the
 edge lengths give the cost of walking a segment the other way in O(1). Improving moves are
 looked for around the nodes of a queue (don't-look bits): a node leaves the queue when no
-move around it improves, and the ends of every changed edge go back in.
+move around it improves, and the ends of every changed edge go back in. A tour's length is
+:func:`aco.exact.order_length` with ``closed=True``.
 """
 
 from __future__ import annotations
@@ -14,12 +15,12 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["local_search", "tour_length"]
+__all__ = ["local_search"]
 
 
 @numba.njit(cache=True, nogil=True)
-def _prefix(D: NDArray[np.float64], t: NDArray[np.int64], pos: NDArray[np.int64],
-            F: NDArray[np.float64], B: NDArray[np.float64]) -> None:  # pragma: no cover
+def prefix_sums(D: NDArray[np.float64], t: NDArray[np.int64], pos: NDArray[np.int64],
+                F: NDArray[np.float64], B: NDArray[np.float64]) -> None:  # pragma: no cover
     n = t.size - 1
     F[0] = 0.0
     B[0] = 0.0
@@ -92,7 +93,7 @@ def _try_two_opt(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.
                 for v in (t[i], t[i + 1], t[j], t[j + 1]):
                     _push(queue, inq, state, v)
                 _reverse(t, i + 1, j)
-                _prefix(D, t, pos, F, B)
+                prefix_sums(D, t, pos, F, B)
                 return True
     return False
 
@@ -154,23 +155,23 @@ def _try_or_opt(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.i
                             for y in (pr, nx, f, lst, u, v):
                                 _push(queue, inq, state, y)
                             _move_segment(t, buf, s, L, q, rev)
-                            _prefix(D, t, pos, F, B)
+                            prefix_sums(D, t, pos, F, B)
                             return True
     return False
 
 
 @numba.njit(cache=True, nogil=True)
-def _local_search(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.int64],
-                  pos: NDArray[np.int64], F: NDArray[np.float64], B: NDArray[np.float64],
-                  queue: NDArray[np.int64], inq: NDArray[np.bool_], buf: NDArray[np.int64],
-                  eps: float, or_opt: bool) -> float:  # pragma: no cover
+def local_search_kernel(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np.int64],
+                        pos: NDArray[np.int64], F: NDArray[np.float64], B: NDArray[np.float64],
+                        queue: NDArray[np.int64], inq: NDArray[np.bool_], buf: NDArray[np.int64],
+                        eps: float, or_opt: bool) -> float:  # pragma: no cover
     """2-opt (+ Or-opt) to a local optimum in place; return the tour's length."""
     n = t.size - 1
     state = np.zeros(2, np.int64)
     inq[:] = False
     for i in range(n):
         _push(queue, inq, state, t[i])
-    _prefix(D, t, pos, F, B)
+    prefix_sums(D, t, pos, F, B)
     if n < 4:
         return F[n]
     while state[1] > 0:
@@ -183,25 +184,6 @@ def _local_search(D: NDArray[np.float64], cand: NDArray[np.int64], t: NDArray[np
         elif or_opt and _try_or_opt(D, cand, t, pos, F, B, queue, inq, state, buf, a, eps):
             _push(queue, inq, state, a)
     return F[n]
-
-
-def tour_length(D: NDArray[np.float64], tour: NDArray[np.integer]) -> float:
-    """Length of a closed tour.
-
-    Parameters
-    ----------
-    D : (n, n) float64
-        Distances (``D[i, j]`` from ``i`` to ``j``).
-    tour : (n,) int
-        Every node once; the edge back to ``tour[0]`` is counted.
-
-    Returns
-    -------
-    float
-        ``sum(D[tour[m], tour[m+1]])`` including the closing edge.
-    """
-    t = np.asarray(tour, np.int64)
-    return float(D[t, np.roll(t, -1)].sum())
 
 
 def local_search(D: NDArray[np.float64], tour: NDArray[np.integer], cand: NDArray[np.int64],
@@ -232,8 +214,8 @@ def local_search(D: NDArray[np.float64], tour: NDArray[np.integer], cand: NDArra
     t[:n] = np.asarray(tour, np.int64)
     t[n] = t[0]
     ws = _workspace(n)
-    length = _local_search(D, cand, t, ws[0], ws[1], ws[2], ws[3], ws[4], ws[5],
-                           _eps(D), or_opt)
+    length = local_search_kernel(D, cand, t, ws[0], ws[1], ws[2], ws[3], ws[4], ws[5],
+                                 _eps(D), or_opt)
     return t[:n].copy(), float(length)
 
 

@@ -33,14 +33,14 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
-from antpath.geometry._threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
-from antpath.geometry.collision.parts import primitive_part
-from antpath.geometry.collision.primitives import primitive_margin
+from antpath.geometry.collision.parts import primitive
+from antpath.geometry.collision.primitives import prim_margin
 from antpath.geometry.collision.world import World
 from antpath.geometry.errors import RobotError
 from antpath.geometry.robot.kinematics import IKSolutions, Kinematics, invert_pose
 from antpath.geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
+from antpath.geometry.threads import threads_for
 
 __all__ = ["ArmCollider", "FCL_SLACK", "Screen", "SphereSet", "cover_spheres"]
 
@@ -250,7 +250,7 @@ class _Field:
         self.prims = []
         for ob in scene.obstacles:
             if isinstance(ob, BoxObstacle | SphereObstacle | CylinderObstacle):
-                p = primitive_part(ob, "sphere", np.zeros(1), 0.0)
+                p = primitive(ob, "sphere", np.zeros(1), 0.0)
                 self.prims.append((p.code, p.prm))
         self.meshes = [_MeshField(mesh, lo, hi, reach, near, step) for mesh in world.meshes]
         self.markers = cKDTree(world.markers) if len(world.markers) else None
@@ -267,7 +267,7 @@ class _Field:
         out = np.full(len(p), np.inf)
         for code, prm in self.prims:
             with threads_for(50.0 * len(p)):
-                np.minimum(out, primitive_margin(code, prm, p), out=out)
+                np.minimum(out, prim_margin(code, prm, p), out=out)
         for mf in self.meshes:
             np.minimum(out, mf.distance(p, need, exact), out=out)
         if self.markers is not None:
