@@ -116,8 +116,8 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "scale": _lazy("bench_scale"),
     "startup": _lazy("bench_startup"),
     "robot": _lazy("bench_robot"),
-    "search": _lazy("bench_search"),
     "robot_plan": _lazy("bench_robot", part="plan"),
+    "search": _lazy("bench_search"),
 }
 
 

@@ -33,7 +33,6 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from antpath.geometry import inside, shapes
-from antpath.geometry.threads import threads_for
 from antpath.geometry.collision.certify import fcl_objects
 from antpath.geometry.collision.parts import primitive
 from antpath.geometry.collision.primitives import prim_margin
@@ -41,6 +40,7 @@ from antpath.geometry.collision.world import World
 from antpath.geometry.errors import RobotError
 from antpath.geometry.robot.kinematics import IKSolutions, Kinematics, invert_pose
 from antpath.geometry.scene import BoxObstacle, CylinderObstacle, SphereObstacle
+from antpath.geometry.threads import threads_for
 
 __all__ = ["ArmCollider", "FCL_SLACK", "Screen", "SphereSet", "cover_spheres"]
 

@@ -48,9 +48,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from antpath.geometry.threads import threads_for
 from antpath.geometry.robot._ik_kernel import ik_spherical
 from antpath.geometry.robot.model import N_JOINTS, RobotModel
+from antpath.geometry.threads import threads_for
 
 __all__ = ["IKSolutions", "Kinematics", "SingularityThresholds", "REASONS", "OK",
            "UNREACHABLE", "JOINT_LIMIT", "SINGULAR", "invert_pose", "pose_matrix"]
