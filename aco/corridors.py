@@ -28,10 +28,60 @@ from antpath.aco.graph import MoveGraph
 from antpath.aco.smooth import SegmentFree, shortcut
 from antpath.aco.taut import polyline_length, tauten
 
-__all__ = ["Lattice", "TautResult", "taut_legs"]
+__all__ = ["Lattice", "TautResult", "attach_ends", "taut_legs"]
 
 #: ``(cells (3,) int, workspace minimum (3,) float64, pitch (3,) float64)`` of a grid.
 Lattice = tuple[tuple[int, int, int], NDArray[np.float64], NDArray[np.float64]]
+
+
+def attach_ends(xyz: NDArray[np.float64], start: NDArray[np.float64],
+                end: NDArray[np.float64],
+                segment_free: SegmentFree | None) -> tuple[NDArray[np.float64] | None, int]:
+    """Join exact end coordinates to a leg's polyline by segments the test proves.
+
+    Each end that differs from the polyline's own (a cell centre) either replaces it, when
+    the segment from the exact end to the next vertex is free, or is put before it (the
+    segment from the exact end to the centre); the first that the segment test accepts wins.
+    Without a segment test the exact end is put before the centre unchecked (the caller's
+    certificate decides).
+
+    Parameters
+    ----------
+    xyz : (m, 3) float64
+        The leg's polyline, ``m >= 1``, its ends the cell centres of the targets.
+    start, end : (3,) float64
+        The exact coordinates the leg must start and end at.
+    segment_free : callable or None
+        ``(a (M, 3), b (M, 3)) -> (M,) bool``.
+
+    Returns
+    -------
+    polyline : (m', 3) float64 or None
+        Starting exactly at ``start`` and ending exactly at ``end``; ``None`` when an end
+        cannot be joined.
+    failed : int
+        ``-1`` when joined, else which end could not be (0: start, 1: end).
+    """
+    poly = np.asarray(xyz, np.float64).reshape(-1, 3)
+    if len(poly) == 1:
+        poly = np.vstack([poly, poly])
+    for side, tip in ((0, np.asarray(start, np.float64)), (1, np.asarray(end, np.float64))):
+        work = poly if side == 0 else poly[::-1]
+        if np.array_equal(work[0], tip):
+            continue
+        # option A: the exact end replaces the centre; option B: it goes before the centre
+        options = [np.vstack([tip, work[1:]]), np.vstack([tip, work])]
+        if segment_free is None:
+            work = options[1]
+        else:
+            ok = np.asarray(segment_free(np.vstack([tip, tip]), np.vstack([work[1], work[0]])),
+                            bool)
+            chosen = next((o for o, good in zip(options, ok, strict=True) if good), None)
+            if chosen is None:
+                return None, side
+            work = chosen
+        poly = work if side == 0 else work[::-1]
+    return np.ascontiguousarray(poly), -1
 
 
 @dataclass(frozen=True)
@@ -106,7 +156,11 @@ def taut_legs(graph: MoveGraph, ends: Sequence[tuple[int, int]],
                 keep = shortcut([xyz], segment_free)[0]
                 used += len(aa.path) * (len(aa.path) - 1) // 2 - (len(aa.path) - 1)
                 alt = xyz[keep]
-                if len(alt) == len(sc) and np.array_equal(alt, sc):
+                if not (np.array_equal(alt[0], sc[0]) and np.array_equal(alt[-1], sc[-1])):
+                    # the leg's ends are exact targets: join them to this corridor too
+                    used += 4
+                    alt, _ = attach_ends(alt, sc[0], sc[-1], segment_free)
+                if alt is not None and len(alt) == len(sc) and np.array_equal(alt, sc):
                     alt = None
         rest = max(budget - used, 0)
         corridors = [sc] if alt is None else [sc, alt]

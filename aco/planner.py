@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from antpath.aco.auto import PAPER_AUTO_MAX_WALKS, PLAN_ORDER, auto_order, paper_auto_order
 from antpath.aco.auto import paper_auto_walks as paper_auto_walks
 from antpath.aco.colony import solve_leg
-from antpath.aco.corridors import taut_legs
+from antpath.aco.corridors import attach_ends, taut_legs
 from antpath.aco.errors import ACOError, AntsFailedError, NoPathError, ParameterError, WaypointError
 from antpath.aco.exact import CostToGo
 from antpath.aco.graph import MoveGraph, move_graph, path_length
@@ -329,7 +329,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
     t_legs = time.perf_counter()
     result = _assemble(graph, legs, order, smoothing_used, budget, segment_free, grid,
                        tsp_history, dtsp, opt_order, opt_len, opt_exact, mode, end, closed,
-                       preset, p, t0)
+                       preset, p, t0, exact=plan.exact)
     if stage_seconds:
         stage_seconds["smooth"] = time.perf_counter() - t_legs
     return replace(result, notes=tuple(notes), stage_seconds=stage_seconds,
@@ -340,8 +340,13 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
               segment_free: SegmentFree | None, grid: Grid, tsp_history: NDArray[np.float64],
               dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
               opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,
-              preset: str, p: Params, t0: float) -> PlanResult:
-    """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`."""
+              preset: str, p: Params, t0: float,
+              exact: NDArray[np.float64] | None = None) -> PlanResult:
+    """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`.
+
+    With ``exact`` ((K, 3) float64, the targets as given), every leg starts and ends at its
+    targets' exact coordinates, joined to its grid path by proven segments (:func:`_join`).
+    """
     pts = graph.points
     pairs = list(zip(order[:-1], order[1:], strict=True))
     paths = [legs.get(a, b) for a, b in pairs]
@@ -350,6 +355,9 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
         keep = shortcut([pts[path] for path, _, _ in paths], segment_free)
         vertices = [path[kk] for (path, _, _), kk in zip(paths, keep, strict=True)]
     coords = [pts[v].copy() for v in vertices]
+    if exact is not None:  # the exact targets, joined to each leg's grid path in its cells
+        coords = [_join(c, exact, a, b, segment_free) for c, (a, b) in zip(coords, pairs,
+                                                                            strict=True)]
     gains = [0.0] * len(pairs)
     t_taut = time.perf_counter()
     if smoothing == "taut" and segment_free is not None:
@@ -368,7 +376,9 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
                          lattice=lattice)  # type: ignore[arg-type]
         coords = [r.xyz for r in taut]
         gains = [r.gain for r in taut]
-        # a taut vertex lies off the lattice: its point is the one whose cell holds it
+    if exact is not None or smoothing == "taut" and segment_free is not None:
+        # a taut vertex (or exact target) lies off the lattice: its point is the one whose
+        # cell holds it
         vertices = [_cells(grid, graph, c, v) for c, v in zip(coords, vertices, strict=True)]
     t_taut = time.perf_counter() - t_taut
     out: list[LegResult] = []
@@ -391,6 +401,26 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
         closed=closed, preset=preset, params=p, smoothed=smoothing != "none",
         ant_steps=legs.steps, seconds=time.perf_counter() - t0, smoothing=smoothing,
         taut_seconds=t_taut if smoothing == "taut" else 0.0)
+
+
+def _join(xyz: NDArray[np.float64], exact: NDArray[np.float64], a: int, b: int,
+          segment_free: SegmentFree | None) -> NDArray[np.float64]:
+    """A leg's polyline from target ``a``'s exact coordinates to target ``b``'s.
+
+    Raises
+    ------
+    WaypointError
+        A target that no proven segment joins to its cell's grid path.
+    """
+    poly, failed = attach_ends(xyz, exact[a], exact[b], segment_free)
+    if poly is None:
+        i = a if failed == 0 else b
+        at = ", ".join(f"{v:g}" for v in exact[i])
+        raise WaypointError(f"waypoint {i + 1} at ({at}) cannot be joined to the grid path: "
+                            "no straight move from it to its cell's centre or the next vertex "
+                            "is clear of the obstacles (safety margin included); move it or "
+                            "give a finer pitch", index=i)
+    return poly
 
 
 def _cells(grid: Grid, graph: MoveGraph, xyz: NDArray[np.float64],

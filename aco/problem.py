@@ -102,6 +102,9 @@ class ValidatedPlan:
         ``"taut"`` or ``"shortcut"``.
     taut_budget : int
         Segment tests per leg for the taut stage.
+    exact : (K, 3) float64 or None
+        The targets' coordinates as given (``None`` for targets given as points): the path
+        starts, passes and ends exactly there (joined to the grid path in their cells).
     """
 
     targets: NDArray[np.int64]
@@ -113,6 +116,7 @@ class ValidatedPlan:
     smooth: bool
     smoothing: str
     taut_budget: int
+    exact: NDArray[np.float64] | None = None
 
     @property
     def k(self) -> int:
@@ -164,6 +168,8 @@ def validate(grid: Grid, problem: Problem, settings: Settings | None = None) -> 
         raise ParameterError(f"must be a bool or None, got {settings.smooth!r}", field="smooth")
     smooth = SMOOTH_DEFAULT[preset] if settings.smooth is None else settings.smooth
     targets = resolve_waypoints(grid, problem.targets)
+    given = np.asarray(problem.targets)
+    exact = given.astype(np.float64).copy() if given.ndim == 2 else None
     return ValidatedPlan(targets=targets, mode=mode, end=end, closed=problem.closed,
                          preset=preset, params=params, smooth=smooth, smoothing=smoothing,
-                         taut_budget=budget)
+                         taut_budget=budget, exact=exact)

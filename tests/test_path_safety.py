@@ -37,7 +37,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
-from antpath.aco.errors import AntsFailedError, NoPathError
+from antpath.aco.errors import AntsFailedError, NoPathError, WaypointError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import MeshSource, parse_scene
@@ -247,9 +247,9 @@ def random_request(rng: np.random.Generator, grid: Any, comp: np.ndarray) -> Pla
         return PlanRequest(points=tuple(int(p) + 1 for p in pick), mode=mode, end=end,
                            closed=closed, preset=preset, smooth=smooth,
                            seed=int(rng.integers(2**62)), params=params)
-    # world coordinates inside the chosen cells (snapped to the centres by the planner)
+    # world coordinates inside the chosen cells, off their centres (reached exactly)
     pitch = np.asarray(grid.pitch)
-    xyz = np.asarray(grid.points)[pick] + rng.uniform(-0.45, 0.45, (k, 3)) * pitch
+    xyz = np.asarray(grid.points)[pick] + rng.uniform(-0.25, 0.25, (k, 3)) * pitch
     return PlanRequest(waypoints=tuple(tuple(map(float, p)) for p in xyz), mode=mode, end=end,
                        closed=closed, preset=preset, smooth=smooth,
                        seed=int(rng.integers(2**62)), params=params)
@@ -420,6 +420,19 @@ class Oracle:
         return bad, best
 
 
+def check_refused_target(exc: WaypointError, doc: dict[str, Any],
+                         files: dict[str, tuple[bytes, str]], grid: Any,
+                         request: PlanRequest) -> None:
+    """A target refused as not joinable: the oracle agrees its move to its cell's centre is
+    blocked or within the safety margin."""
+    assert "cannot be joined" in str(exc) and request.waypoints is not None, str(exc)
+    exact = np.asarray(request.waypoints[exc.index], np.float64)
+    centre = np.asarray(grid.points)[int(grid.locate(exact[None])[0])]
+    bad, best = Oracle(doc, files).check(np.array([exact, centre]))
+    margin = float(doc.get("safety_margin", 0.0))
+    assert bad or best <= margin + 1e-6 * (1 + best), f"{exc}: the oracle finds it free"
+
+
 # ----------------------------------------------------------------------------- the property
 
 
@@ -434,6 +447,9 @@ def _one_scene(seed: int) -> dict[str, Any]:
     request = random_request(rng, grid, comp)
     try:
         result = plan_doc(scene, grid, request)
+    except WaypointError as exc:  # an exact target its cell's centre cannot reach
+        check_refused_target(exc, doc, files, grid, request)
+        return {"outcome": "refused target"}
     except (AntsFailedError, NoPathError) as exc:
         # AntsFailedError: few ants found no path (paper preset); NoPathError only when an
         # auto-mode order needs a leg the component does not have -- neither returns a path

@@ -17,14 +17,21 @@ import os
 import numpy as np
 import pytest
 
-from antpath.aco.errors import AntsFailedError, NoPathError
+from antpath.aco.errors import AntsFailedError, NoPathError, WaypointError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
 from antpath.request import PlanRequest
 from bench.exact_scenes import EXACT_SCENES, exact_length, exact_scene
 from tests.helpers import plan_doc
-from tests.test_path_safety import Oracle, free_component, loader, random_request, random_scene
+from tests.test_path_safety import (
+    Oracle,
+    check_refused_target,
+    free_component,
+    loader,
+    random_request,
+    random_scene,
+)
 
 N_SCENES = int(os.environ.get("ANTPATH_TAUT_SCENES", "30"))
 
@@ -73,6 +80,9 @@ def test_random_scenes_taut_is_safe_and_never_longer_than_the_shortcut(seed: int
             req = PlanRequest(**{**base.__dict__, "preset": "default", "smooth": True,
                                  "smoothing": smoothing})
             docs[smoothing] = plan_doc(scene, grid, req, world=world)
+    except WaypointError as exc:  # an exact target its cell's centre cannot reach
+        check_refused_target(exc, doc, files, grid, base)
+        return
     except (AntsFailedError, NoPathError):
         pytest.skip("no path for this random request")
     taut, vertex = docs["taut"], docs["shortcut"]

@@ -112,12 +112,18 @@ def test_variants(like):
     assert e.value.field == "end"
 
 
-def test_world_waypoints_snap_to_centres(like):
+def test_world_waypoints_are_reached_exactly(like):
     grid, wps = like
-    xyz = grid.points[wps] + 0.3 * grid.pitch  # inside the same cells
+    xyz = grid.points[wps] + 0.3 * grid.pitch  # inside the same cells, off their centres
     r = aco.plan(grid, xyz, preset="exact", rng=rng(0))
     np.testing.assert_array_equal(r.points[[0, -1]], wps[[0, -1]])
-    np.testing.assert_array_equal(r.waypoints[0], grid.points[wps[0]])
+    assert r.waypoints[0].tobytes() == xyz[0].tobytes()
+    assert r.waypoints[-1].tobytes() == xyz[-1].tobytes()
+    for leg in r.legs:  # every leg starts and ends at its targets, bit for bit
+        assert leg.waypoints[0].tobytes() == xyz[leg.from_index].tobytes()
+        assert leg.waypoints[-1].tobytes() == xyz[leg.to_index].tobytes()
+    centres = aco.plan(grid, wps, preset="exact", rng=rng(0))  # points: the cell centres
+    np.testing.assert_array_equal(centres.waypoints[0], grid.points[wps[0]])
 
 
 def test_waypoint_errors(like):
@@ -211,3 +217,18 @@ def test_one_observer_protocol_dispatches_every_event_kind() -> None:
     spy(t)
     spy(StageEvent("matrix", 1, 2, 0.0))  # not overridden: ignored
     assert seen == [("colony", c), ("order", t)]
+
+
+def test_a_target_no_proven_segment_joins_is_refused_naming_it(like):
+    grid, wps = like
+    xyz = grid.points[wps] + 0.3 * grid.pitch
+    bad = xyz[2]
+
+    def segment_free(a, b):  # every segment free except those touching target 3
+        return ~(np.all(a == bad, axis=1) | np.all(b == bad, axis=1))
+
+    with pytest.raises(WaypointError) as e:
+        aco.plan(grid, xyz, preset="exact", smooth=True, segment_free=segment_free,
+                 rng=rng(0))
+    assert e.value.index == 2 and e.value.field == "waypoints[2]"
+    assert "waypoint 3" in str(e.value) and "cannot be joined" in str(e.value)

@@ -220,15 +220,31 @@ def plan_result(doc: Any) -> Mapping[str, Any]:
 def target_mask(doc: Mapping[str, Any], n: int) -> np.ndarray:
     """True at the path vertices that are the plan's own waypoints (leg ends).
 
-    The legs are joined in order; each leg ends at its last grid point, which is a vertex
-    of the final path, found by walking the path's point numbers forward.
+    The legs are joined in order, so leg ``l`` ends where the path's running length reaches
+    the sum of the first ``l + 1`` legs' lengths (each leg's length is the sum of its own
+    segments, the same segments the path is made of): the vertex whose running length is
+    nearest. Documents without leg lengths: each leg ends at its last grid point, found by
+    walking the path's point numbers forward.
     """
     mask = np.zeros(n, bool)
     if n:
         mask[0] = mask[-1] = True
-    pts = doc.get("points")
     legs = doc.get("legs")
-    if not isinstance(pts, list) or len(pts) != n or not isinstance(legs, list):
+    if not isinstance(legs, list):
+        return mask
+    lengths = [leg.get("length") if isinstance(leg, Mapping) else None for leg in legs]
+    if n >= 2 and lengths and all(isinstance(x, int | float) for x in lengths):
+        xyz = np.asarray(doc["waypoints"], np.float64).reshape(-1, 3)
+        run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+        pos = 0
+        for end in np.cumsum(np.asarray(lengths, np.float64))[:-1]:
+            # the first vertex at the nearest running length after the previous leg's end
+            k = pos + 1 + int(np.argmin(np.abs(run[pos + 1:] - end)))
+            mask[k] = True
+            pos = k
+        return mask
+    pts = doc.get("points")
+    if not isinstance(pts, list) or len(pts) != n:
         return mask
     pos = 0
     for leg in legs:

@@ -5,7 +5,7 @@ COMMENT		= "antpath";
 PROG_SIZE	= 0;
 FILE_NAME	= ;
 VERSION		= 0;
-LINE_COUNT	= 86;
+LINE_COUNT	= 89;
 MEMORY_SIZE	= 0;
 PROTECT		= READ_WRITE;
 TCD:  STACK_SIZE	= 0,
@@ -17,7 +17,7 @@ TCD:  STACK_SIZE	= 0,
 DEFAULT_GROUP	= 1,*,*,*,*;
 CONTROL_CODE	= 00000000 00000000;
 /MN
-   1:  ! antpath 1-82 of 82 ;
+   1:  ! antpath 1-85 of 85 ;
    2:  ! CNT100 if safe blend>=125mm ;
    3:  UFRAME_NUM=0 ;
    4:  UTOOL_NUM=1 ;
@@ -103,6 +103,9 @@ CONTROL_CODE	= 00000000 00000000;
   84:L P[80] 250mm/sec FINE ;
   85:L P[81] 250mm/sec FINE ;
   86:L P[82] 250mm/sec FINE ;
+  87:L P[83] 250mm/sec FINE ;
+  88:L P[84] 250mm/sec FINE ;
+  89:L P[85] 250mm/sec FINE ;
 /POS
 P[1]{
    GP1:
@@ -257,340 +260,358 @@ P[25]{
 P[26]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.315  mm,	Y =    186.773  mm,	Z =    339.047  mm,
+	X =    969.405  mm,	Y =    187.811  mm,	Z =    339.177  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[27]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.490  mm,	Y =    188.849  mm,	Z =    339.307  mm,
+	X =    969.661  mm,	Y =    190.925  mm,	Z =    339.567  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[28]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.661  mm,	Y =    190.925  mm,	Z =    339.567  mm,
+	X =    969.778  mm,	Y =    192.661  mm,	Z =    339.784  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[29]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.778  mm,	Y =    192.661  mm,	Z =    339.784  mm,
+	X =    969.837  mm,	Y =    193.685  mm,	Z =    339.912  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[30]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.837  mm,	Y =    193.685  mm,	Z =    339.912  mm,
+	X =    969.902  mm,	Y =    195.083  mm,	Z =    340.087  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[31]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.902  mm,	Y =    195.082  mm,	Z =    340.087  mm,
+	X =    969.951  mm,	Y =    196.481  mm,	Z =    340.262  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[32]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.951  mm,	Y =    196.481  mm,	Z =    340.262  mm,
+	X =    969.985  mm,	Y =    197.864  mm,	Z =    340.435  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[33]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.985  mm,	Y =    197.864  mm,	Z =    340.435  mm,
+	X =    970.004  mm,	Y =    199.898  mm,	Z =    340.689  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[34]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    970.004  mm,	Y =    199.898  mm,	Z =    340.689  mm,
+	X =    970.000  mm,	Y =    201.297  mm,	Z =    340.864  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[35]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    970.000  mm,	Y =    201.297  mm,	Z =    340.864  mm,
+	X =    969.955  mm,	Y =    203.395  mm,	Z =    341.127  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[36]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.957  mm,	Y =    203.395  mm,	Z =    341.127  mm,
+	X =    969.908  mm,	Y =    204.794  mm,	Z =    341.302  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[37]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.905  mm,	Y =    204.794  mm,	Z =    341.302  mm,
+	X =    969.882  mm,	Y =    205.412  mm,	Z =    341.379  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[38]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.812  mm,	Y =    206.891  mm,	Z =    341.564  mm,
+	X =    969.811  mm,	Y =    206.776  mm,	Z =    341.550  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[39]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.812  mm,	Y =    206.891  mm,	Z =    341.564  mm,
+	X =    969.754  mm,	Y =    207.751  mm,	Z =    341.671  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[40]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.644  mm,	Y =    209.293  mm,	Z =    341.864  mm,
+	X =    969.731  mm,	Y =    208.125  mm,	Z =    341.718  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[41]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.525  mm,	Y =    210.698  mm,	Z =    342.040  mm,
+	X =    969.543  mm,	Y =    210.541  mm,	Z =    342.020  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[42]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.478  mm,	Y =    211.200  mm,	Z =    342.102  mm,
+	X =    969.392  mm,	Y =    212.096  mm,	Z =    342.214  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[43]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.336  mm,	Y =    212.641  mm,	Z =    342.283  mm,
+	X =    969.225  mm,	Y =    213.648  mm,	Z =    342.408  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[44]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.125  mm,	Y =    214.536  mm,	Z =    342.519  mm,
+	X =    969.037  mm,	Y =    215.199  mm,	Z =    342.602  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[45]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.819  mm,	Y =    216.930  mm,	Z =    342.818  mm,
+	X =    968.829  mm,	Y =    216.746  mm,	Z =    342.795  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[46]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.332  mm,	Y =    219.974  mm,	Z =    343.199  mm,
+	X =    968.672  mm,	Y =    217.813  mm,	Z =    342.929  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[47]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.167  mm,	Y =    220.925  mm,	Z =    343.317  mm,
+	X =    968.525  mm,	Y =    218.767  mm,	Z =    343.048  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[48]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    967.815  mm,	Y =    222.825  mm,	Z =    343.555  mm,
+	X =    968.332  mm,	Y =    219.974  mm,	Z =    343.199  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[49]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    967.146  mm,	Y =    226.320  mm,	Z =    343.991  mm,
+	X =    968.167  mm,	Y =    220.925  mm,	Z =    343.317  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[50]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    965.071  mm,	Y =    234.377  mm,	Z =    344.997  mm,
+	X =    967.815  mm,	Y =    222.825  mm,	Z =    343.555  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[51]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    963.794  mm,	Y =    238.300  mm,	Z =    345.486  mm,
+	X =    967.146  mm,	Y =    226.320  mm,	Z =    343.991  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[52]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    962.336  mm,	Y =    242.206  mm,	Z =    345.973  mm,
+	X =    965.071  mm,	Y =    234.377  mm,	Z =    344.997  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[53]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    955.018  mm,	Y =    261.732  mm,	Z =    348.408  mm,
+	X =    963.794  mm,	Y =    238.300  mm,	Z =    345.486  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[54]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    875.000  mm,	Y =    475.000  mm,	Z =    375.000  mm,
+	X =    962.336  mm,	Y =    242.206  mm,	Z =    345.973  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[55]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1192.870  mm,	Y =    -13.520  mm,	Z =    518.114  mm,
+	X =    955.018  mm,	Y =    261.732  mm,	Z =    348.408  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[56]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1194.839  mm,	Y =    -16.561  mm,	Z =    519.004  mm,
+	X =    875.000  mm,	Y =    475.000  mm,	Z =    375.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[57]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1195.227  mm,	Y =    -17.173  mm,	Z =    519.181  mm,
+	X =   1192.929  mm,	Y =    -13.562  mm,	Z =    518.131  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[58]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1196.190  mm,	Y =    -18.707  mm,	Z =    519.626  mm,
+	X =   1193.441  mm,	Y =    -14.361  mm,	Z =    518.364  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[59]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1196.752  mm,	Y =    -19.637  mm,	Z =    519.892  mm,
+	X =   1195.985  mm,	Y =    -18.370  mm,	Z =    519.529  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[60]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1197.685  mm,	Y =    -21.190  mm,	Z =    520.336  mm,
+	X =   1197.835  mm,	Y =    -21.424  mm,	Z =    520.404  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[61]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1198.234  mm,	Y =    -22.128  mm,	Z =    520.602  mm,
+	X =   1199.013  mm,	Y =    -23.486  mm,	Z =    520.985  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[62]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1198.953  mm,	Y =    -23.387  mm,	Z =    520.956  mm,
+	X =   1199.944  mm,	Y =    -25.140  mm,	Z =    521.449  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[63]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1200.146  mm,	Y =    -25.489  mm,	Z =    521.547  mm,
+	X =   1201.313  mm,	Y =    -27.640  mm,	Z =    522.144  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[64]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1201.959  mm,	Y =    -28.887  mm,	Z =    522.486  mm,
+	X =   1203.249  mm,	Y =    -31.451  mm,	Z =    523.183  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[65]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1203.470  mm,	Y =    -31.904  mm,	Z =    523.305  mm,
+	X =   1203.670  mm,	Y =    -32.311  mm,	Z =    523.415  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[66]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1204.711  mm,	Y =    -34.497  mm,	Z =    524.001  mm,
+	X =   1205.744  mm,	Y =    -36.635  mm,	Z =    524.576  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[67]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1205.520  mm,	Y =    -36.246  mm,	Z =    524.466  mm,
+	X =   1206.345  mm,	Y =    -37.998  mm,	Z =    524.935  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[68]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1206.699  mm,	Y =    -38.885  mm,	Z =    525.163  mm,
+	X =   1206.721  mm,	Y =    -38.880  mm,	Z =    525.165  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[69]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1208.204  mm,	Y =    -42.523  mm,	Z =    526.105  mm,
+	X =   1207.089  mm,	Y =    -39.765  mm,	Z =    525.394  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[70]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1209.064  mm,	Y =    -44.718  mm,	Z =    526.667  mm,
+	X =   1208.892  mm,	Y =    -44.212  mm,	Z =    526.541  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[71]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1209.597  mm,	Y =    -46.107  mm,	Z =    527.021  mm,
+	X =   1211.311  mm,	Y =    -50.767  mm,	Z =    528.198  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[72]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1210.808  mm,	Y =    -49.458  mm,	Z =    527.864  mm,
+	X =   1212.502  mm,	Y =    -54.418  mm,	Z =    529.098  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[73]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1211.634  mm,	Y =    -51.883  mm,	Z =    528.467  mm,
+	X =   1213.547  mm,	Y =    -58.094  mm,	Z =    529.983  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[74]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1212.212  mm,	Y =    -53.696  mm,	Z =    528.912  mm,
+	X =   1214.193  mm,	Y =    -60.409  mm,	Z =    530.538  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[75]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1213.336  mm,	Y =    -57.333  mm,	Z =    529.800  mm,
+	X =   1215.991  mm,	Y =    -67.382  mm,	Z =    532.189  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[76]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1214.136  mm,	Y =    -60.010  mm,	Z =    530.450  mm,
+	X =   1216.365  mm,	Y =    -69.258  mm,	Z =    532.618  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[77]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1215.593  mm,	Y =    -65.530  mm,	Z =    531.762  mm,
+	X =   1217.264  mm,	Y =    -73.989  mm,	Z =    533.693  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[78]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1217.472  mm,	Y =    -75.095  mm,	Z =    533.943  mm,
+	X =   1218.018  mm,	Y =    -78.957  mm,	Z =    534.794  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[79]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1218.597  mm,	Y =    -82.706  mm,	Z =    535.627  mm,
+	X =   1218.533  mm,	Y =    -82.741  mm,	Z =    535.624  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[80]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.356  mm,	Y =    -91.275  mm,	Z =    537.449  mm,
+	X =   1218.761  mm,	Y =    -84.636  mm,	Z =    536.036  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[81]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.790  mm,	Y =   -100.953  mm,	Z =    539.446  mm,
+	X =   1219.184  mm,	Y =    -89.396  mm,	Z =    537.048  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[82]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1219.443  mm,	Y =    -93.207  mm,	Z =    537.848  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[83]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1219.528  mm,	Y =    -95.119  mm,	Z =    538.242  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[84]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1219.670  mm,	Y =    -98.945  mm,	Z =    539.028  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[85]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
 	X =   1225.000  mm,	Y =   -275.000  mm,	Z =    575.000  mm,
