@@ -104,6 +104,9 @@ class PlanDoc(TypedDict):
     """The scene's content hash (meshes' sha256 and placement)."""
     seconds: float
     """Wall time of plan, smoothing and certification."""
+    units: NotRequired[str]
+    """The scene's length unit (``m`` or ``mm``) of every coordinate, length and clearance
+    here; absent for a unitless scene."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
 
@@ -131,6 +134,8 @@ class PlanReport:
         The scene's content hash (meshes' sha256 and placement).
     seconds : float
         Wall time of plan, smoothing and certification.
+    units : str
+        The scene's length unit (``"m"``, ``"mm"``; ``""``: unitless).
     """
 
     result: PlanResult
@@ -139,6 +144,7 @@ class PlanReport:
     seed: int
     scene_hash: str
     seconds: float
+    units: str = ""
 
     @property
     def waypoints(self) -> NDArray[np.float64]:
@@ -201,6 +207,8 @@ class PlanReport:
             "scene_hash": self.scene_hash,
             "seconds": float(self.seconds),
         }
+        if self.units:
+            doc["units"] = self.units
         if result.tsp_history is not None:
             doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
         if result.optimal_order_length is not None:

@@ -190,6 +190,11 @@ class Scene:
         Clearance the planner keeps beyond the tool (default 0): planning uses
         :attr:`planning_tool`, the tool grown by it; the certificate requires the tool itself
         to stay more than ``safety_margin`` from every obstacle.
+    units : str
+        ``"m"`` or ``"mm"``: the length unit of every coordinate, size and distance of the
+        scene (and of its plans); ``""`` when the document does not say (unitless, the
+        paper's semantics). With units, the safety margin defaults to
+        :data:`DEFAULT_MARGIN_M` (10 mm).
     """
 
     workspace_min: NDArray[np.float64]
@@ -200,6 +205,7 @@ class Scene:
     obstacles: tuple[Obstacle, ...]
     content_hash: str
     safety_margin: float = 0.0
+    units: str = ""
 
     @property
     def planning_tool(self) -> Tool:
@@ -448,7 +454,27 @@ def mesh_summary(mesh: trimesh.Trimesh) -> dict[str, Any]:
 # ----------------------------------------------------------------------------- parsing
 
 _TOP_KEYS = ("workspace", "cells", "pitch", "tool", "connectivity", "safety_margin",
-             "obstacles")
+             "obstacles", "units")
+#: The length units a scene may state (issue 25), and the metres in one of each.
+UNITS = {"m": 1.0, "mm": 1e-3}
+#: The safety margin of a scene that states its units but no margin: 10 mm.
+DEFAULT_MARGIN_M = 0.01
+
+
+def parse_units(doc: Mapping[str, Any]) -> str:
+    """The scene's ``units`` (``"m"``, ``"mm"``, or ``""`` when absent), checked.
+
+    A scene with a ``robot`` is in metres (URDF's unit): ``"mm"`` there is refused.
+    """
+    units = doc.get("units")
+    if units is None:
+        return ""
+    if not isinstance(units, str) or units not in UNITS:
+        raise _fail("units", f"must be \"m\" or \"mm\", got {units!r}")
+    if units != "m" and doc.get("robot") is not None:
+        raise _fail("units", "a scene with a robot is in metres (the robot's URDF units): "
+                             "say \"m\" or leave units out")
+    return units
 _MESH_KEYS = ("mesh", "mesh_id", "scale", "position", "rotation_deg")
 _AXES = ("x", "y", "z")
 
@@ -587,8 +613,9 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         ``{"box": {"min", "max"}}``; ``{"sphere": {"center", "radius"}}``;
         ``{"cylinder": {"center", "radius", "height", "axis"}}`` (full height, axis default
         "z"); ``{"points": [n, ...]}`` or ``{"points": {"from": a, "to": b}}`` (1-based,
-        inclusive). ``safety_margin`` (>= 0, default 0): clearance planned beyond the tool
-        (see :attr:`Scene.safety_margin`).
+        inclusive). ``units`` (``"m"`` or ``"mm"``, optional): the scene's length unit.
+        ``safety_margin`` (>= 0; default 0, or 10 mm when ``units`` is given): clearance
+        planned beyond the tool (see :attr:`Scene.safety_margin`).
     load_mesh : callable, optional
         ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
         has mesh obstacles.
@@ -617,6 +644,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         A mesh cannot be read or is unusable.
     """
     doc = _mapping(doc, "scene")
+    units = parse_units(doc)
     _check_keys(doc, _TOP_KEYS, "")
     if "workspace" not in doc:
         raise _fail("workspace", "missing")
@@ -681,7 +709,9 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    margin = _number(doc.get("safety_margin", 0.0), "safety_margin", nonnegative=True)
+    default_margin = DEFAULT_MARGIN_M / UNITS[units] if units else 0.0
+    margin = _number(doc.get("safety_margin", default_margin), "safety_margin",
+                     nonnegative=True)
     grown = tool.size + margin
     if (2 * grown[0] > extent.min()) if tool.kind == "sphere" else bool(np.any(2 * grown > extent)):
         raise _fail("safety_margin", f"the tool grown by the safety margin {margin:g} does not "
@@ -704,11 +734,13 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                  "obstacles": canon}
     if margin > 0:     # absent when 0: scenes without a margin keep their hashes
         canonical["safety_margin"] = margin
+    if units:          # absent when unitless: those scenes keep their hashes
+        canonical["units"] = units
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
                             .encode()).hexdigest()
     return Scene(workspace_min=lo, workspace_max=hi, cells=cells, tool=tool,
                  connectivity=conn, obstacles=obstacles, content_hash=digest,
-                 safety_margin=margin)
+                 safety_margin=margin, units=units)
 
 
 def scene_to_doc(scene: Scene) -> dict[str, Any]:
@@ -746,6 +778,8 @@ def scene_to_doc(scene: Scene) -> dict[str, Any]:
                                          "max": scene.workspace_max.tolist()},
                            "cells": list(scene.cells), "tool": tool,
                            "connectivity": scene.connectivity, "obstacles": obs}
-    if scene.safety_margin > 0:
+    if scene.safety_margin > 0 or scene.units:  # with units, an explicit 0 stays 0
         out["safety_margin"] = scene.safety_margin
+    if scene.units:
+        out["units"] = scene.units
     return out

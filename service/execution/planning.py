@@ -201,7 +201,8 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
                               "obstacle; this is a bug, please report it with the recording")
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
-                      scene_hash=scene.content_hash, seconds=time.perf_counter() - t0)
+                      scene_hash=scene.content_hash, seconds=time.perf_counter() - t0,
+                      units=scene.units)
 
 
 class Tee:

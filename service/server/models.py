@@ -186,7 +186,10 @@ class SceneIn(_In):
     tool: ToolIn | None = None
     connectivity: Literal["26", "18", "6", "paper"] = "26"
     safety_margin: NonNeg | None = Field(
-        None, description="clearance kept beyond the tool (default 0; see scene-format.md)")
+        None, description="clearance kept beyond the tool (default 0, or 10 mm with units; "
+                          "see scene-format.md)")
+    units: Literal["m", "mm"] | None = Field(
+        None, description="the scene's length unit (absent: unitless, as the paper)")
     obstacles: Annotated[list[ObstacleIn], Field(max_length=MAX_OBSTACLES)] = []
 
     @model_validator(mode="before")

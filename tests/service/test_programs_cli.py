@@ -108,7 +108,8 @@ def test_missing_and_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str
 def test_paged_program_needs_out(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rng = np.random.default_rng(1)
     plan = tmp_path / "tour.json"
-    plan.write_text(json.dumps({"waypoints": rng.uniform(0, 1, (10_500, 3)).tolist()}))
+    plan.write_text(json.dumps({"waypoints": rng.uniform(0, 1, (10_500, 3)).tolist(),
+                                "units": "m"}))
     assert_user_error(*run(capsys, "export", str(plan), "--format", "fanuc-tp"), "--out")
     code, out, err = run(capsys, "export", str(plan), "--format", "fanuc-tp", "--out",
                          str(tmp_path / "tour.ls"))
@@ -116,6 +117,34 @@ def test_paged_program_needs_out(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert (tmp_path / "tour.ls").exists() and (tmp_path / "TOUR_2.ls").exists()
     texts = [(tmp_path / "tour.ls").read_text(), (tmp_path / "TOUR_2.ls").read_text()]
     assert len(read("fanuc-tp", texts)) == 10_500
+
+
+def test_export_converts_by_the_plans_units_and_refuses_a_unitless_plan(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    xyz = [[0.5, 0.25, 0.125], [0.75, 0.5, 0.25]]
+    unitless = tmp_path / "plain.json"
+    unitless.write_text(json.dumps({"waypoints": xyz}))
+    assert_user_error(*run(capsys, "export", str(unitless), "--format", "kuka-krl"),
+                      "--units", "no units")
+    assert_user_error(*run(capsys, "export", str(unitless), "--format", "kuka-krl",
+                           "--units", "cm"), "--units", '"m" or "mm"')
+    for units, scale in (("m", 1000.0), ("mm", 1.0)):
+        code, out, err = run(capsys, "export", str(unitless), "--format", "kuka-krl",
+                             "--units", units)
+        assert code == 0, err
+        got = [r.position for r in read("kuka-krl", [out])]
+        np.testing.assert_allclose(got, np.asarray(xyz) * scale, atol=1e-3)
+        assert f"read as {units} (--units)" in out
+        own = tmp_path / f"own-{units}.json"
+        own.write_text(json.dumps({"waypoints": xyz, "units": units}))
+        code, text, err = run(capsys, "export", str(own), "--format", "urscript")
+        assert code == 0, err
+        np.testing.assert_allclose([r.position for r in read("urscript", [text])],
+                                   np.asarray(xyz) * scale, atol=1e-3)
+        assert f"robot base frame, m (the plan's scene is in {units})" in text
+        other = "mm" if units == "m" else "m"
+        assert_user_error(*run(capsys, "export", str(own), "--format", "urscript",
+                               "--units", other), "--units", "contradicts")
 
 
 def test_plan_json_and_recording_export(tmp_path: Path,

@@ -38,8 +38,13 @@ if TYPE_CHECKING:  # scipy is imported where a program is made, not by ``antpath
 
 from antpath.service.errors import UserError
 
-#: Scene units are metres; programs use millimetres.
-MM_PER_UNIT = 1000.0
+#: Millimetres in one scene unit: programs use millimetres (URScript metres), the scene says
+#: its units (``"m"``, ``"mm"``); a unitless plan is read as metres only when the user says so.
+MM_PER = {"m": 1000.0, "mm": 1.0}
+#: What a plan without units is read as by the library and the API (``antpath export``
+#: refuses it without ``--units``).
+LEGACY_UNITS = "m"
+MM_PER_UNIT = MM_PER[LEGACY_UNITS]
 #: Subtracted from every clearance before it bounds a blend (mm): covers the rounding of the
 #: written coordinates (< 1e-3 mm) and python-fcl's distance tolerance.
 CLEARANCE_MARGIN_MM = 0.01
@@ -60,7 +65,9 @@ class ProgramOptions:
     ``(x, y, z, rx, ry, rz)``, position in scene units (metres), angles as ``orientation``;
     ``speed`` mm/s; ``blend`` the requested corner blend in mm (capped per corner);
     ``approach`` the motion type of the first move (``"linear"`` or ``"joint"``); ``home``
-    six joint angles in degrees visited first and last (a joint move), or None.
+    six joint angles in degrees visited first and last (a joint move), or None; ``units``
+    the length unit of a plan whose scene says none (``"m"`` or ``"mm"``; None: the plan's
+    own, or metres for a unitless plan; a plan with units must agree).
     """
 
     name: str = "antpath"
@@ -70,6 +77,7 @@ class ProgramOptions:
     blend: float = DEFAULT_BLEND
     approach: str = "linear"
     home: tuple[float, ...] | None = None
+    units: str | None = None
 
     def validated(self) -> ProgramOptions:
         """Raise :class:`UserError` naming the option unless every value is usable."""
@@ -91,6 +99,8 @@ class ProgramOptions:
                             field="approach")
         if not isinstance(self.name, str):
             raise UserError("must be a string", field="name")
+        if self.units is not None and self.units not in MM_PER:
+            raise UserError(f'must be "m" or "mm", got {self.units!r}', field="units")
         return self
 
 
@@ -143,6 +153,9 @@ class Motion:
     requested_blend: float                         # mm
     home: tuple[float, ...] | None
     source: str                                    # one line saying where the plan came from
+    units: str = LEGACY_UNITS                      # the plan's length unit ("m", "mm")
+    #: how the units were known: "scene" (the plan says), "option" (the user), "assumed"
+    units_from: str = "scene"
 
     @property
     def quaternion_wxyz(self) -> tuple[float, float, float, float]:
@@ -261,7 +274,7 @@ def target_mask(doc: Mapping[str, Any], n: int) -> np.ndarray:
 
 
 def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets: np.ndarray,
-                requested: float) -> np.ndarray:
+                requested: float, *, margin_mm: float = 0.0) -> np.ndarray:
     """The largest blend per vertex that keeps the rounded corner inside the clearance.
 
     Parameters
@@ -274,11 +287,15 @@ def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets:
         Vertices where the tool must arrive exactly (blend 0): the plan's waypoints.
     requested : float
         The blend asked for (mm).
+    margin_mm : float
+        The plan's safety margin (mm): the rounded corner keeps it too, so only the
+        clearance beyond it is spent.
 
     Returns
     -------
     (P,) float64
-        ``min(requested, clearance - CLEARANCE_MARGIN_MM, half of either adjacent leg)``
+        ``min(requested, clearance - margin_mm - CLEARANCE_MARGIN_MM, half of either
+        adjacent leg)``
         at interior corners, 0 at targets, at unknown clearance and at the ends. Half a
         leg: two corners' blend zones never overlap, so each corner's rounding stays in
         its own ball.
@@ -294,21 +311,45 @@ def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets:
     for i in range(1, n - 1):
         if targets[i] or not np.isfinite(clear[i]):
             continue
-        r = min(requested, clear[i] - CLEARANCE_MARGIN_MM, seg[i - 1] / 2, seg[i] / 2)
+        r = min(requested, clear[i] - margin_mm - CLEARANCE_MARGIN_MM, seg[i - 1] / 2,
+                seg[i] / 2)
         out[i] = max(r, 0.0)
     return out
+
+
+def plan_units(result: Mapping[str, Any], options: ProgramOptions) -> tuple[str, str]:
+    """The plan's length unit and how it is known (``"scene"``, ``"option"``, ``"assumed"``).
+
+    Raises
+    ------
+    UserError
+        The plan's own units and ``options.units`` disagree, or the plan's are not m/mm.
+    """
+    own = result.get("units")
+    if own is not None and own not in MM_PER:
+        raise UserError(f'must be "m" or "mm", got {own!r}', field="plan.units")
+    if own is not None:
+        if options.units is not None and options.units != own:
+            raise UserError(f"the plan's scene is in {own}; --units {options.units} "
+                            "contradicts it", field="units")
+        return str(own), "scene"
+    if options.units is not None:
+        return options.units, "option"
+    return LEGACY_UNITS, "assumed"
 
 
 def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motion:
     """A finished plan's result and the user's options -> the :class:`Motion` to write."""
     options = options.validated()
     result = plan_result(doc)
+    units, units_from = plan_units(result, options)
+    per = MM_PER[units]
     scene = np.asarray(result["waypoints"], np.float64).reshape(-1, 3)
     n = len(scene)
     clearance = None
     raw = result.get("waypoint_clearance")
     if isinstance(raw, list) and len(raw) == n:
-        clearance = np.array([np.nan if c is None else float(c) for c in raw]) * MM_PER_UNIT
+        clearance = np.array([np.nan if c is None else float(c) for c in raw]) * per
     tool = rotation_xyz(options.orientation)
     if options.base is not None:
         b = np.asarray(options.base, np.float64)
@@ -317,9 +358,11 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
         rotation = base_rot.inv() * tool
     else:
         local, rotation = scene.copy(), tool
-    mm = local * MM_PER_UNIT
+    mm = local * per
     targets = target_mask(result, n)
-    blends = safe_blends(mm, clearance, targets, float(options.blend))
+    margin = result.get("safety_margin")
+    margin_mm = float(margin) * per if isinstance(margin, int | float) else 0.0
+    blends = safe_blends(mm, clearance, targets, float(options.blend), margin_mm=margin_mm)
     moves = []
     for i in range(n):
         kind = "joint" if i == 0 and options.approach == "joint" else "linear"
@@ -331,7 +374,7 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
     return Motion(name=options.name, moves=tuple(moves), rotation=rotation,
                   speed=float(options.speed), requested_blend=float(options.blend),
                   home=None if options.home is None else tuple(float(v) for v in options.home),
-                  source=source)
+                  source=source, units=units, units_from=units_from)
 
 
 # ----------------------------------------------------------------------------- names
@@ -377,13 +420,19 @@ def chunks(n: int, size: int | None) -> list[range]:
     return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
-def header_lines(motion: Motion) -> list[str]:
-    """The comment lines every program starts with (without the comment marker)."""
+def header_lines(motion: Motion, *, unit: str = "mm") -> list[str]:
+    """The comment lines every program starts with (without the comment marker).
+
+    ``unit`` is the unit the dialect writes positions in (``"mm"``; URScript ``"m"``).
+    """
     blended = sum(1 for m in motion.moves if m.blend > 0)
+    said = {"scene": f"the plan's scene is in {motion.units}",
+            "option": f"the plan has no units: read as {motion.units} (--units)",
+            "assumed": f"the plan has no units: read as {motion.units}"}[motion.units_from]
     return [
         f"generated by antpath from {motion.source}",
         f"{len(motion.moves)} moves, speed {fmt(motion.speed, 1)} mm/s, requested blend "
         f"{fmt(motion.requested_blend, 2)} mm (safe blend > 0 at {blended} corners)",
         "blends are capped by the certified clearance at each corner; targets stop exactly",
-        "positions: tool centre point in the robot base frame, mm",
+        f"positions: tool centre point in the robot base frame, {unit} ({said})",
     ]

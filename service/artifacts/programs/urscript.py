@@ -48,7 +48,7 @@ def render(motion: Motion) -> list[ProgramFile]:
     name = program_name(motion.name)
     v = fmt(motion.speed / 1000.0, 4)
     lines = [f"def {name}():"]
-    lines += [f"  # {h}" for h in header_lines(motion)]
+    lines += [f"  # {h}" for h in header_lines(motion, unit="m")]
     home = None
     if motion.home is not None:
         home = ("  movej([" + ", ".join(fmt(math.radians(j), 7) for j in motion.home)

@@ -21,6 +21,7 @@ from antpath.service.artifacts.programs.common import (
     DEFAULT_BLEND,
     DEFAULT_SPEED,
     parse_numbers,
+    plan_result,
 )
 from antpath.service.cli.commands.outputs import check_file, written
 from antpath.service.errors import UserError
@@ -55,6 +56,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motion type of the first move (default linear)")
     p.add_argument("--home", metavar="J1,...,J6",
                    help="joint angles (degrees) to start and end at (default: none)")
+    p.add_argument("--units", metavar="m|mm",
+                   help="the length unit of a plan whose scene states none (a plan with "
+                        "units is converted by them; a unitless plan needs this)")
     p.add_argument("--out", metavar="FILE", help="write here (default: stdout)")
     p._negative_number_matcher = _NEGATIVE_LIST  # type: ignore[attr-defined]
 
@@ -96,6 +100,7 @@ def options_from_args(args: argparse.Namespace) -> ProgramOptions:
         blend=_number(args.blend, DEFAULT_BLEND, "--blend"),
         approach=args.approach or "linear",
         home=parse_numbers(args.home, 6, "--home") if args.home is not None else None,
+        units=args.units,
     )
 
 
@@ -134,6 +139,9 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_file(args.out, "--out")
     doc = read_plan(args.plan)
+    if options.units is None and plan_result(doc).get("units") is None:
+        raise UserError("the plan's scene states no units (unitless): say what they are "
+                        "with --units m or --units mm", field="--units")
     files = render(doc, args.format, options, source=Path(args.plan).name)
     if args.out is None:
         if len(files) > 1:

@@ -365,18 +365,28 @@ def _recorded_plan(scene: Any, grid: Any, request: PlanRequest, checked: Any, wo
 
 
 def print_summary(result: Mapping[str, Any]) -> None:
-    """The table for people: waypoints numbered from 1, points (#) as in the paper."""
-    print(f"{'leg':>8} {'length':>10} {'grid':>10} {'optimum':>10} {'gap':>8}")
+    """The table for people: waypoints numbered from 1, points (#) as in the paper.
+
+    Lengths, clearances and coordinates are in the scene's ``units`` (said in the header and
+    after every total; a unitless scene says nothing).
+    """
+    units = str(result.get("units") or "")
+    unit = f" {units}" if units else ""
+    head = f"length {units}" if units else "length"
+    clear = result.get("min_clearance")
+    print(f"{'leg':>8} {head:>10} {'grid':>10} {'optimum':>10} {'gap':>8}")
     for leg in result["legs"]:
         a, b = waypoint_number(leg["from"]), waypoint_number(leg["to"])
         print(f"{a:>3}->{b:<4} {leg['length']:>10.4f} "
               f"{leg['grid_length']:>10.4f} {leg['optimum']:>10.4f} {leg['gap'] * 100:>7.2f}%")
     print(f"order {order_text(result['order'], closed=bool(result.get('closed')))}  "
-          f"length {fmt_length(result['length'])}  (grid {fmt_length(result['grid_length'])})"
-          f"  seed {result['seed']}  min clearance {fmt_clearance(result.get('min_clearance'))}")
+          f"length {fmt_length(result['length'])}{unit}  (grid "
+          f"{fmt_length(result['grid_length'])}{unit})  seed {result['seed']}  min clearance "
+          f"{fmt_clearance(clear)}{unit if clear is not None else ''}"
+          + (f" (margin {result['safety_margin']:g}{unit})" if result.get("safety_margin") else ""))
     print("(waypoints numbered from 1 in the order given; #N = movement point N)")
     if result.get("recording"):
         print(f"recording: {result['recording']}")
-    print("path:")
+    print(f"path ({units}):" if units else "path:")
     for (x, y, z), n in zip(result["waypoints"], result["points"], strict=True):
         print(f"  #{n:<7} {x:.4f} {y:.4f} {z:.4f}")

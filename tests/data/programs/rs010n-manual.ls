@@ -5,7 +5,7 @@ COMMENT		= "antpath";
 PROG_SIZE	= 0;
 FILE_NAME	= ;
 VERSION		= 0;
-LINE_COUNT	= 89;
+LINE_COUNT	= 99;
 MEMORY_SIZE	= 0;
 PROTECT		= READ_WRITE;
 TCD:  STACK_SIZE	= 0,
@@ -17,7 +17,7 @@ TCD:  STACK_SIZE	= 0,
 DEFAULT_GROUP	= 1,*,*,*,*;
 CONTROL_CODE	= 00000000 00000000;
 /MN
-   1:  ! antpath 1-85 of 85 ;
+   1:  ! antpath 1-95 of 95 ;
    2:  ! CNT100 if safe blend>=125mm ;
    3:  UFRAME_NUM=0 ;
    4:  UTOOL_NUM=1 ;
@@ -106,6 +106,16 @@ CONTROL_CODE	= 00000000 00000000;
   87:L P[83] 250mm/sec FINE ;
   88:L P[84] 250mm/sec FINE ;
   89:L P[85] 250mm/sec FINE ;
+  90:L P[86] 250mm/sec FINE ;
+  91:L P[87] 250mm/sec FINE ;
+  92:L P[88] 250mm/sec FINE ;
+  93:L P[89] 250mm/sec FINE ;
+  94:L P[90] 250mm/sec FINE ;
+  95:L P[91] 250mm/sec FINE ;
+  96:L P[92] 250mm/sec FINE ;
+  97:L P[93] 250mm/sec FINE ;
+  98:L P[94] 250mm/sec FINE ;
+  99:L P[95] 250mm/sec FINE ;
 /POS
 P[1]{
    GP1:
@@ -116,502 +126,562 @@ P[1]{
 P[2]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    571.124  mm,	Y =   -464.913  mm,	Z =    305.151  mm,
+	X =    568.149  mm,	Y =   -474.791  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[3]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    580.939  mm,	Y =   -473.249  mm,	Z =    303.777  mm,
+	X =    571.540  mm,	Y =   -478.233  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[4]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    583.270  mm,	Y =   -474.982  mm,	Z =    303.442  mm,
+	X =    574.572  mm,	Y =   -480.954  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[5]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    583.921  mm,	Y =   -475.416  mm,	Z =    303.346  mm,
+	X =    575.701  mm,	Y =   -481.844  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[6]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    587.341  mm,	Y =   -477.499  mm,	Z =    302.837  mm,
+	X =    578.067  mm,	Y =   -483.474  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[7]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    591.608  mm,	Y =   -479.214  mm,	Z =    302.167  mm,
+	X =    579.284  mm,	Y =   -484.222  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[8]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    597.642  mm,	Y =   -479.962  mm,	Z =    301.158  mm,
+	X =    579.749  mm,	Y =   -484.495  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[9]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    616.757  mm,	Y =   -481.008  mm,	Z =    297.910  mm,
+	X =    580.527  mm,	Y =   -484.947  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[10]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    619.929  mm,	Y =   -481.072  mm,	Z =    297.367  mm,
+	X =    581.774  mm,	Y =   -485.667  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[11]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    733.025  mm,	Y =   -480.356  mm,	Z =    278.479  mm,
+	X =    583.745  mm,	Y =   -486.595  mm,	Z =    325.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[12]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    751.358  mm,	Y =   -479.984  mm,	Z =    275.458  mm,
+	X =    584.982  mm,	Y =   -487.118  mm,	Z =    324.995  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[13]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    752.960  mm,	Y =   -479.865  mm,	Z =    275.274  mm,
+	X =    587.631  mm,	Y =   -488.090  mm,	Z =    324.970  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[14]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    754.029  mm,	Y =   -479.741  mm,	Z =    275.177  mm,
+	X =    592.981  mm,	Y =   -489.764  mm,	Z =    324.890  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[15]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    755.098  mm,	Y =   -479.581  mm,	Z =    275.102  mm,
+	X =    633.561  mm,	Y =   -491.334  mm,	Z =    323.074  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[16]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    756.161  mm,	Y =   -479.384  mm,	Z =    275.048  mm,
+	X =    641.326  mm,	Y =   -491.528  mm,	Z =    322.713  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[17]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    759.318  mm,	Y =   -478.602  mm,	Z =    275.003  mm,
+	X =    711.331  mm,	Y =   -490.621  mm,	Z =    319.081  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[18]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    761.664  mm,	Y =   -477.671  mm,	Z =    275.000  mm,
+	X =    752.587  mm,	Y =   -489.966  mm,	Z =    316.924  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[19]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    763.909  mm,	Y =   -476.616  mm,	Z =    275.000  mm,
+	X =    756.221  mm,	Y =   -489.554  mm,	Z =    316.665  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[20]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    766.661  mm,	Y =   -475.046  mm,	Z =    275.000  mm,
+	X =    760.982  mm,	Y =   -488.759  mm,	Z =    316.276  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[21]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    768.321  mm,	Y =   -473.797  mm,	Z =    275.000  mm,
+	X =    764.142  mm,	Y =   -487.505  mm,	Z =    315.874  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[22]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    769.776  mm,	Y =   -472.572  mm,	Z =    275.000  mm,
+	X =    768.558  mm,	Y =   -485.570  mm,	Z =    315.277  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[23]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    771.318  mm,	Y =   -471.159  mm,	Z =    275.000  mm,
+	X =    770.741  mm,	Y =   -484.218  mm,	Z =    314.903  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[24]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    774.367  mm,	Y =   -468.294  mm,	Z =    275.000  mm,
+	X =    772.364  mm,	Y =   -483.179  mm,	Z =    314.617  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[25]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    925.000  mm,	Y =   -325.000  mm,	Z =    275.000  mm,
+	X =    773.958  mm,	Y =   -482.124  mm,	Z =    314.330  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[26]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.405  mm,	Y =    187.811  mm,	Z =    339.177  mm,
+	X =    776.181  mm,	Y =   -480.299  mm,	Z =    313.857  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[27]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.661  mm,	Y =    190.925  mm,	Z =    339.567  mm,
+	X =    781.850  mm,	Y =   -475.131  mm,	Z =    312.545  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[28]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.778  mm,	Y =    192.661  mm,	Z =    339.784  mm,
+	X =    925.000  mm,	Y =   -325.000  mm,	Z =    275.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[29]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.837  mm,	Y =    193.685  mm,	Z =    339.912  mm,
+	X =    979.299  mm,	Y =    186.418  mm,	Z =    358.650  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[30]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.902  mm,	Y =    195.083  mm,	Z =    340.087  mm,
+	X =    979.567  mm,	Y =    189.287  mm,	Z =    359.111  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[31]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.951  mm,	Y =    196.481  mm,	Z =    340.262  mm,
+	X =    979.742  mm,	Y =    191.532  mm,	Z =    359.464  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[32]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.985  mm,	Y =    197.864  mm,	Z =    340.435  mm,
+	X =    979.822  mm,	Y =    192.972  mm,	Z =    359.682  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[33]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    970.004  mm,	Y =    199.898  mm,	Z =    340.689  mm,
+	X =    979.948  mm,	Y =    195.856  mm,	Z =    360.113  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[34]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    970.000  mm,	Y =    201.297  mm,	Z =    340.864  mm,
+	X =    979.991  mm,	Y =    197.295  mm,	Z =    360.323  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[35]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.955  mm,	Y =    203.395  mm,	Z =    341.127  mm,
+	X =    980.004  mm,	Y =    200.260  mm,	Z =    360.739  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[36]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.908  mm,	Y =    204.794  mm,	Z =    341.302  mm,
+	X =    979.982  mm,	Y =    203.002  mm,	Z =    361.116  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[37]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.882  mm,	Y =    205.412  mm,	Z =    341.379  mm,
+	X =    979.875  mm,	Y =    205.902  mm,	Z =    361.496  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[38]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.811  mm,	Y =    206.776  mm,	Z =    341.550  mm,
+	X =    979.566  mm,	Y =    211.384  mm,	Z =    362.189  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[39]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.754  mm,	Y =    207.751  mm,	Z =    341.671  mm,
+	X =    979.096  mm,	Y =    215.335  mm,	Z =    362.632  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[40]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.731  mm,	Y =    208.125  mm,	Z =    341.718  mm,
+	X =    978.815  mm,	Y =    217.621  mm,	Z =    362.886  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[41]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.543  mm,	Y =    210.541  mm,	Z =    342.020  mm,
+	X =    978.189  mm,	Y =    222.188  mm,	Z =    363.379  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[42]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.392  mm,	Y =    212.096  mm,	Z =    342.214  mm,
+	X =    977.666  mm,	Y =    224.890  mm,	Z =    363.635  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[43]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.225  mm,	Y =    213.648  mm,	Z =    342.408  mm,
+	X =    976.726  mm,	Y =    229.411  mm,	Z =    364.050  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[44]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    969.037  mm,	Y =    215.199  mm,	Z =    342.602  mm,
+	X =    976.026  mm,	Y =    232.042  mm,	Z =    364.257  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[45]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.829  mm,	Y =    216.746  mm,	Z =    342.795  mm,
+	X =    975.045  mm,	Y =    235.601  mm,	Z =    364.528  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[46]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.672  mm,	Y =    217.813  mm,	Z =    342.929  mm,
+	X =    974.537  mm,	Y =    237.380  mm,	Z =    364.660  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[47]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.525  mm,	Y =    218.767  mm,	Z =    343.048  mm,
+	X =    973.832  mm,	Y =    239.585  mm,	Z =    364.806  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[48]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.332  mm,	Y =    219.974  mm,	Z =    343.199  mm,
+	X =    973.112  mm,	Y =    241.782  mm,	Z =    364.947  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[49]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    968.167  mm,	Y =    220.925  mm,	Z =    343.317  mm,
+	X =    972.507  mm,	Y =    243.536  mm,	Z =    365.053  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[50]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    967.815  mm,	Y =    222.825  mm,	Z =    343.555  mm,
+	X =    971.248  mm,	Y =    247.015  mm,	Z =    365.250  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[51]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    967.146  mm,	Y =    226.320  mm,	Z =    343.991  mm,
+	X =    970.174  mm,	Y =    249.590  mm,	Z =    365.363  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[52]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    965.071  mm,	Y =    234.377  mm,	Z =    344.997  mm,
+	X =    969.453  mm,	Y =    251.301  mm,	Z =    365.436  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[53]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    963.794  mm,	Y =    238.300  mm,	Z =    345.486  mm,
+	X =    875.000  mm,	Y =    475.000  mm,	Z =    375.000  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[54]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    962.336  mm,	Y =    242.206  mm,	Z =    345.973  mm,
+	X =   1191.798  mm,	Y =    -26.221  mm,	Z =    467.212  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[55]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    955.018  mm,	Y =    261.732  mm,	Z =    348.408  mm,
+	X =   1192.702  mm,	Y =    -27.688  mm,	Z =    467.493  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[56]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =    875.000  mm,	Y =    475.000  mm,	Z =    375.000  mm,
+	X =   1193.829  mm,	Y =    -29.525  mm,	Z =    467.848  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[57]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1192.929  mm,	Y =    -13.562  mm,	Z =    518.131  mm,
+	X =   1194.936  mm,	Y =    -31.366  mm,	Z =    468.215  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[58]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1193.441  mm,	Y =    -14.361  mm,	Z =    518.364  mm,
+	X =   1196.011  mm,	Y =    -33.226  mm,	Z =    468.607  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[59]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1195.985  mm,	Y =    -18.370  mm,	Z =    519.529  mm,
+	X =   1196.224  mm,	Y =    -33.598  mm,	Z =    468.687  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[60]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1197.835  mm,	Y =    -21.424  mm,	Z =    520.404  mm,
+	X =   1197.491  mm,	Y =    -35.839  mm,	Z =    469.174  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[61]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1199.013  mm,	Y =    -23.486  mm,	Z =    520.985  mm,
+	X =   1198.317  mm,	Y =    -37.341  mm,	Z =    469.512  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[62]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1199.944  mm,	Y =    -25.140  mm,	Z =    521.449  mm,
+	X =   1199.459  mm,	Y =    -39.472  mm,	Z =    470.006  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[63]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1201.313  mm,	Y =    -27.640  mm,	Z =    522.144  mm,
+	X =   1200.060  mm,	Y =    -40.605  mm,	Z =    470.273  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[64]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1203.249  mm,	Y =    -31.451  mm,	Z =    523.183  mm,
+	X =   1200.845  mm,	Y =    -42.122  mm,	Z =    470.639  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[65]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1203.670  mm,	Y =    -32.311  mm,	Z =    523.415  mm,
+	X =   1202.565  mm,	Y =    -45.528  mm,	Z =    471.481  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[66]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1205.744  mm,	Y =    -36.635  mm,	Z =    524.576  mm,
+	X =   1203.306  mm,	Y =    -47.060  mm,	Z =    471.877  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[67]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1206.345  mm,	Y =    -37.998  mm,	Z =    524.935  mm,
+	X =   1204.374  mm,	Y =    -49.370  mm,	Z =    472.498  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[68]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1206.721  mm,	Y =    -38.880  mm,	Z =    525.165  mm,
+	X =   1205.078  mm,	Y =    -50.912  mm,	Z =    472.917  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[69]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1207.089  mm,	Y =    -39.765  mm,	Z =    525.394  mm,
+	X =   1206.158  mm,	Y =    -53.303  mm,	Z =    473.572  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[70]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1208.892  mm,	Y =    -44.212  mm,	Z =    526.541  mm,
+	X =   1207.475  mm,	Y =    -56.370  mm,	Z =    474.447  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[71]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1211.311  mm,	Y =    -50.767  mm,	Z =    528.198  mm,
+	X =   1208.727  mm,	Y =    -59.492  mm,	Z =    475.383  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[72]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1212.502  mm,	Y =    -54.418  mm,	Z =    529.098  mm,
+	X =   1210.563  mm,	Y =    -64.183  mm,	Z =    476.810  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[73]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1213.547  mm,	Y =    -58.094  mm,	Z =    529.983  mm,
+	X =   1212.187  mm,	Y =    -68.917  mm,	Z =    478.365  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[74]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1214.193  mm,	Y =    -60.409  mm,	Z =    530.538  mm,
+	X =   1213.234  mm,	Y =    -72.077  mm,	Z =    479.422  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[75]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1215.991  mm,	Y =    -67.382  mm,	Z =    532.189  mm,
+	X =   1213.738  mm,	Y =    -73.652  mm,	Z =    479.957  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[76]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1216.365  mm,	Y =    -69.258  mm,	Z =    532.618  mm,
+	X =   1214.685  mm,	Y =    -76.824  mm,	Z =    481.070  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[77]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1217.264  mm,	Y =    -73.989  mm,	Z =    533.693  mm,
+	X =   1216.008  mm,	Y =    -81.590  mm,	Z =    482.791  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[78]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1218.018  mm,	Y =    -78.957  mm,	Z =    534.794  mm,
+	X =   1217.520  mm,	Y =    -87.844  mm,	Z =    485.162  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[79]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1218.533  mm,	Y =    -82.741  mm,	Z =    535.624  mm,
+	X =   1218.225  mm,	Y =    -91.027  mm,	Z =    486.401  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[80]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1218.761  mm,	Y =    -84.636  mm,	Z =    536.036  mm,
+	X =   1219.080  mm,	Y =    -95.755  mm,	Z =    488.338  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[81]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.184  mm,	Y =    -89.396  mm,	Z =    537.048  mm,
+	X =   1219.599  mm,	Y =    -98.942  mm,	Z =    489.671  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[82]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.443  mm,	Y =    -93.207  mm,	Z =    537.848  mm,
+	X =   1220.060  mm,	Y =   -102.122  mm,	Z =    491.031  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[83]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.528  mm,	Y =    -95.119  mm,	Z =    538.242  mm,
+	X =   1220.276  mm,	Y =   -103.708  mm,	Z =    491.716  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[84]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
-	X =   1219.670  mm,	Y =    -98.945  mm,	Z =    539.028  mm,
+	X =   1220.602  mm,	Y =   -106.499  mm,	Z =    492.948  mm,
 	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
 };
 P[85]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1220.854  mm,	Y =   -108.872  mm,	Z =    494.009  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[86]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1220.926  mm,	Y =   -109.663  mm,	Z =    494.369  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[87]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.253  mm,	Y =   -113.621  mm,	Z =    496.184  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[88]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.375  mm,	Y =   -115.984  mm,	Z =    497.304  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[89]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.447  mm,	Y =   -117.559  mm,	Z =    498.056  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[90]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.477  mm,	Y =   -118.341  mm,	Z =    498.432  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[91]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.492  mm,	Y =   -118.735  mm,	Z =    498.621  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[92]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.507  mm,	Y =   -119.128  mm,	Z =    498.811  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[93]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.564  mm,	Y =   -121.092  mm,	Z =    499.764  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[94]{
+   GP1:
+	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
+	X =   1221.574  mm,	Y =   -121.484  mm,	Z =    499.955  mm,
+	W =   180.0000 deg,	P =     0.0000 deg,	R =     0.0000 deg
+};
+P[95]{
    GP1:
 	UF : 0, UT : 1,		CONFIG : 'N U T, 0, 0, 0',
 	X =   1225.000  mm,	Y =   -275.000  mm,	Z =    575.000  mm,
