@@ -16,6 +16,7 @@ from antpath.aco.corridors import attach_ends, taut_legs
 from antpath.aco.errors import ACOError, AntsFailedError, NoPathError, ParameterError, WaypointError
 from antpath.aco.exact import CostToGo
 from antpath.aco.graph import MoveGraph, move_graph, path_length
+from antpath.aco.moves import MOVE_OFFSETS, fewest_moves
 from antpath.aco.order import OrderOptions
 from antpath.aco.params import Params
 from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
@@ -26,6 +27,7 @@ from antpath.aco.result import (
     PlanResult,
 )
 from antpath.aco.smooth import SegmentFree, shortcut
+from antpath.aco.taut import polyline_length
 
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
@@ -329,7 +331,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
     t_legs = time.perf_counter()
     result = _assemble(graph, legs, order, smoothing_used, budget, segment_free, grid,
                        tsp_history, dtsp, opt_order, opt_len, opt_exact, mode, end, closed,
-                       preset, p, t0, exact=plan.exact)
+                       preset, p, t0, exact=plan.exact, plan=plan)
     if stage_seconds:
         stage_seconds["smooth"] = time.perf_counter() - t_legs
     return replace(result, notes=tuple(notes), stage_seconds=stage_seconds,
@@ -341,7 +343,8 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
               dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
               opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,
               preset: str, p: Params, t0: float,
-              exact: NDArray[np.float64] | None = None) -> PlanResult:
+              exact: NDArray[np.float64] | None = None,
+              plan: ValidatedPlan | None = None) -> PlanResult:
     """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`.
 
     With ``exact`` ((K, 3) float64, the targets as given), every leg starts and ends at its
@@ -359,6 +362,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
         coords = [_join(c, exact, a, b, segment_free) for c, (a, b) in zip(coords, pairs,
                                                                             strict=True)]
     gains = [0.0] * len(pairs)
+    taut_length: float | None = None
     t_taut = time.perf_counter()
     if smoothing == "taut" and segment_free is not None:
         ends = [(int(path[0]), int(path[-1])) for path, _, _ in paths]
@@ -376,6 +380,13 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
                          lattice=lattice)  # type: ignore[arg-type]
         coords = [r.xyz for r in taut]
         gains = [r.gain for r in taut]
+        if plan is not None:  # the fewest moves within the tolerance (aco.moves)
+            taut_length = float(sum(polyline_length(c) for c in coords))
+            pitch = float(np.min(np.asarray(grid.pitch, np.float64)))
+            fewer = fewest_moves(coords, segment_free, tolerance=plan.move_tolerance,
+                                 offsets=[f * pitch for f in MOVE_OFFSETS],
+                                 min_move=plan.min_move, quantum=plan.quantum)
+            coords = [r.xyz for r in fewer]
     if exact is not None or smoothing == "taut" and segment_free is not None:
         # a taut vertex (or exact target) lies off the lattice: its point is the one whose
         # cell holds it
@@ -400,7 +411,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
         optimal_order_length=opt_len, optimal_order_exact=opt_exact, mode=mode, end=end,
         closed=closed, preset=preset, params=p, smoothed=smoothing != "none",
         ant_steps=legs.steps, seconds=time.perf_counter() - t0, smoothing=smoothing,
-        taut_seconds=t_taut if smoothing == "taut" else 0.0)
+        taut_seconds=t_taut if smoothing == "taut" else 0.0, taut_length=taut_length)
 
 
 def _join(xyz: NDArray[np.float64], exact: NDArray[np.float64], a: int, b: int,

@@ -13,6 +13,7 @@ CLI read their Literals from these.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
@@ -20,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from antpath.aco.errors import ParameterError
+from antpath.aco.moves import MOVE_TOLERANCE_DEFAULT
 from antpath.aco.params import SMOOTH_DEFAULT, Params, check_smoothing, preset_params
 
 if TYPE_CHECKING:
@@ -74,6 +76,14 @@ class Settings:
     smoothing : {"taut", "shortcut"}
     taut_budget : int or None
         Segment tests per leg for the taut stage (``None``: the default).
+    move_tolerance : float or None
+        The move-reduction stage's length tolerance over the taut path (``> 0``; ``None``:
+        :data:`aco.moves.MOVE_TOLERANCE_DEFAULT`).
+    min_move : float or None
+        Shortest segment the stage writes that does not end at a target (scene units;
+        ``None``: 2 % of the grid's smallest pitch).
+    quantum : float
+        The stage rounds the vertices it makes to multiples of this (``0``: not rounded).
     """
 
     preset: str = "default"
@@ -81,6 +91,9 @@ class Settings:
     smooth: bool | None = None
     smoothing: str = "taut"
     taut_budget: int | None = None
+    move_tolerance: float | None = None
+    min_move: float | None = None
+    quantum: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -105,6 +118,8 @@ class ValidatedPlan:
     exact : (K, 3) float64 or None
         The targets' coordinates as given (``None`` for targets given as points): the path
         starts, passes and ends exactly there (joined to the grid path in their cells).
+    move_tolerance, min_move, quantum : float
+        The move-reduction stage after taut (:mod:`aco.moves`; see :class:`Settings`).
     """
 
     targets: NDArray[np.int64]
@@ -117,6 +132,9 @@ class ValidatedPlan:
     smoothing: str
     taut_budget: int
     exact: NDArray[np.float64] | None = None
+    move_tolerance: float = MOVE_TOLERANCE_DEFAULT
+    min_move: float = 0.0
+    quantum: float = 0.0
 
     @property
     def k(self) -> int:
@@ -167,9 +185,16 @@ def validate(grid: Grid, problem: Problem, settings: Settings | None = None) -> 
     if settings.smooth is not None and not isinstance(settings.smooth, bool):
         raise ParameterError(f"must be a bool or None, got {settings.smooth!r}", field="smooth")
     smooth = SMOOTH_DEFAULT[preset] if settings.smooth is None else settings.smooth
+    tol = MOVE_TOLERANCE_DEFAULT if settings.move_tolerance is None else settings.move_tolerance
+    if not (isinstance(tol, int | float) and not isinstance(tol, bool) and math.isfinite(tol)
+            and tol > 0):
+        raise ParameterError(f"must be a number > 0, got {tol!r}", field="move_tolerance")
+    pitch = float(np.min(np.asarray(grid.pitch, np.float64)))
+    min_move = 0.02 * pitch if settings.min_move is None else float(settings.min_move)
     targets = resolve_waypoints(grid, problem.targets)
     given = np.asarray(problem.targets)
     exact = given.astype(np.float64).copy() if given.ndim == 2 else None
     return ValidatedPlan(targets=targets, mode=mode, end=end, closed=problem.closed,
                          preset=preset, params=params, smooth=smooth, smoothing=smoothing,
-                         taut_budget=budget, exact=exact)
+                         taut_budget=budget, exact=exact, move_tolerance=float(tol),
+                         min_move=min_move, quantum=float(settings.quantum))

@@ -220,6 +220,9 @@ class PlanResult:
         The smoothing the legs got: none, the vertex shortcut alone, or the taut stage.
     taut_seconds : float
         Wall time of the taut stage (0 without it).
+    taut_length : float or None
+        Length of the taut path before the move-reduction stage (``None`` without the
+        stage); ``length / taut_length - 1`` is what the fewer moves cost.
     """
 
     waypoints: NDArray[np.float64]
@@ -245,3 +248,4 @@ class PlanResult:
     stage_seconds: dict[str, float] = field(default_factory=dict)
     smoothing: str = "none"
     taut_seconds: float = 0.0
+    taut_length: float | None = None

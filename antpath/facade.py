@@ -232,6 +232,7 @@ def _option_docs() -> str:
             continue
         kind = {"choice": "{" + ", ".join(f'"{c}"' for c in f.choices) + "}",
                 "bool": "bool", "optional-bool": "bool, optional", "int": "int, optional",
+                "float": "float, optional",
                 "points": "sequence of int, optional", "params": "Mapping, optional"}[f.kind]
         lines += [f"        {f.name} : {kind}", f"            {f.help[0].upper()}{f.help[1:]}."]
     return "\n".join(lines)

@@ -107,6 +107,11 @@ class PlanDoc(TypedDict):
     units: NotRequired[str]
     """The scene's length unit (``m`` or ``mm``) of every coordinate, length and clearance
     here; absent for a unitless scene."""
+    moves: NotRequired[int]
+    """Segments of the path (what a program moves through), after the move-reduction stage."""
+    move_length_cost: NotRequired[float]
+    """What the fewest moves cost in length: ``length / taut length - 1`` (within the
+    request's ``move_tolerance``); absent without the taut stage."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
 
@@ -209,6 +214,10 @@ class PlanReport:
         }
         if self.units:
             doc["units"] = self.units
+        doc["moves"] = max(len(result.waypoints) - 1, 0)
+        if result.taut_length is not None:
+            doc["move_length_cost"] = (float(result.length) / result.taut_length - 1.0
+                                       if result.taut_length > 0 else 0.0)
         if result.tsp_history is not None:
             doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
         if result.optimal_order_length is not None:

@@ -23,6 +23,7 @@ from typing import Any, get_args
 
 import numpy as np
 
+from antpath.aco.moves import MOVE_TOLERANCE_DEFAULT
 from antpath.aco.params import TAUT_BUDGET_DEFAULT, TAUT_BUDGET_MAX
 from antpath.aco.problem import End, Mode, Preset, Smoothing
 from antpath.geometry.errors import AntpathError
@@ -81,6 +82,16 @@ class PlanRequest:
     taut_budget: int | None = field(default=None, metadata=_meta(
         "solver", f"segment tests per leg for the taut stage (default {TAUT_BUDGET_DEFAULT})",
         cli="--taut-budget", low=0, high=TAUT_BUDGET_MAX))
+    move_tolerance: float | None = field(default=None, metadata=_meta(
+        "solver", "the fewest moves may make the taut path this much longer, a fraction > 0 "
+        f"(default {MOVE_TOLERANCE_DEFAULT:g} = {100 * MOVE_TOLERANCE_DEFAULT:g} %)",
+        cli="--move-tolerance"))
+    tool_speed: float | None = field(default=None, metadata=_meta(
+        "run", "the tool's path speed limit, scene units per second (> 0): with "
+        "tool_acceleration, the result's timing", cli="--tool-speed"))
+    tool_acceleration: float | None = field(default=None, metadata=_meta(
+        "run", "the tool's acceleration limit, scene units per second squared (> 0)",
+        cli="--tool-acceleration"))
 
     @classmethod
     def from_options(cls, waypoints: Any = None, **options: Any) -> PlanRequest:
@@ -144,7 +155,8 @@ class RequestField:
     name : str
         The field (JSON key, keyword).
     group : {"problem", "solver", "run"}
-    kind : {"choice", "bool", "optional-bool", "int", "waypoints", "points", "params"}
+    kind : {"choice", "bool", "optional-bool", "int", "float", "waypoints", "points", "params"}
+        ``"float"``: an optional number ``> 0``.
     default : object
     choices : tuple of str
         For ``kind="choice"``.
@@ -173,7 +185,7 @@ def _kind(name: str, annotation: str) -> tuple[str, tuple[str, ...]]:
     if name in ("waypoints", "points", "params"):
         return name, ()
     return {"bool": "bool", "bool | None": "optional-bool",
-            "int | None": "int"}[annotation], ()
+            "int | None": "int", "float | None": "float"}[annotation], ()
 
 
 def request_fields() -> tuple[RequestField, ...]:

@@ -8,7 +8,9 @@ the :class:`antpath.aco.ValidatedPlan` that :func:`plan_report` and the solver t
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import replace
 from typing import IO
 
 import numpy as np
@@ -29,6 +31,8 @@ __all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walk
 
 #: The public names of the solver parameters a request may override (aco.params.PARAMETERS).
 PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
+#: Millimetres per scene unit of the scenes that state their units.
+MM_PER_SCENE_UNIT = {"m": 1000.0, "mm": 1.0}
 #: Most work of an auto plan's leg matrix: targets x free points (one Dijkstra per target;
 #: 1,000 targets on a 50^3 grid are 1.25e8, about half a minute on one core).
 MAX_MATRIX_WORK = 1_000_000_000
@@ -107,6 +111,33 @@ def check_auto_work(grid: Grid, request: PlanRequest, params: aco.Params, k: int
                            "matrix) or fewer targets, colonies or ants", field="preset")
 
 
+def with_units(checked: ValidatedPlan, units: str) -> ValidatedPlan:
+    """The plan's move-reduction settings for a scene's ``units``.
+
+    With units, the fewest moves write no segment under 1 mm that does not end at a target
+    and round the vertices they make to 1e-3 mm (what the programs write, so the certificate
+    covers the coordinates as written); unitless scenes keep the solver's defaults
+    (relative to the pitch, no rounding).
+    """
+    per = MM_PER_SCENE_UNIT.get(units)
+    if per is None:
+        return checked
+    return replace(checked, min_move=1.0 / per, quantum=1e-3 / per)
+
+
+def check_timing(request: PlanRequest) -> None:
+    """``tool_speed`` and ``tool_acceleration``: both or neither, each finite and ``> 0``."""
+    for name in ("tool_speed", "tool_acceleration", "move_tolerance"):
+        value = getattr(request, name)
+        if value is not None and not (isinstance(value, int | float)
+                                      and not isinstance(value, bool)
+                                      and math.isfinite(value) and value > 0):
+            raise ACOError(f"must be a finite number > 0, got {value!r}", field=name)
+    if (request.tool_speed is None) != (request.tool_acceleration is None):
+        missing = "tool_acceleration" if request.tool_acceleration is None else "tool_speed"
+        raise ACOError("the timing needs both tool_speed and tool_acceleration", field=missing)
+
+
 def validate_request(grid: Grid, request: PlanRequest, *,
                      max_ant_walks: int | None = None) -> ValidatedPlan:
     """Check a request against a grid, once: choices, parameters, every waypoint, the work.
@@ -127,10 +158,12 @@ def validate_request(grid: Grid, request: PlanRequest, *,
         parameter).
     """
     params = solver_params(request)
+    check_timing(request)
     checked = validate(grid, Problem(request_targets(grid, request), mode=request.mode,
                                      end=request.end, closed=request.closed),
                        Settings(preset=request.preset, params=params, smooth=request.smooth,
-                                smoothing=request.smoothing, taut_budget=request.taut_budget))
+                                smoothing=request.smoothing, taut_budget=request.taut_budget,
+                                move_tolerance=request.move_tolerance))
     if checked.mode == "auto":
         check_auto_work(grid, request, params, checked.k)
     if max_ant_walks is not None:
@@ -176,7 +209,8 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
     """
     if request.seed is None:
         raise ValueError("plan_report needs a seeded request")
-    checked = validate_request(grid, request) if checked is None else checked
+    checked = with_units(validate_request(grid, request) if checked is None else checked,
+                         scene.units)
     if record is None:
         return _plan(scene, grid, request, checked, world, observer)
     from antpath.service.artifacts.recording import PlanRecorder

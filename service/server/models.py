@@ -282,6 +282,8 @@ def _request_field(f: RequestField) -> tuple[Any, Any]:
         kind = StrictBool
     elif f.kind == "optional-bool":
         kind = StrictBool | None
+    elif f.kind == "float":  # optional, > 0
+        kind = Annotated[float, Field(gt=0, allow_inf_nan=False)] | None
     else:  # int, optional
         kind = Annotated[int, Field(ge=f.low, le=f.high)] | None
     return (kind, Field(f.default, description=f.help))

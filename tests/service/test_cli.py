@@ -103,11 +103,12 @@ def test_plan_json_contract(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert doc["seed"] == 5 and doc["preset"] == "default" and doc["order"] == [0, 1, 2]
     assert len(doc["points"]) == len(doc["waypoints"]) and min(doc["points"]) >= 1
     grid = build_grid(load_scene_file(RS010N))
-    # the path starts and ends at the centres of the cells that hold the first/last waypoint
+    # the path starts and ends exactly at the first/last waypoint, in the cells that hold them
     first, last = (np.array(w.split(","), float) for w in WAYPOINTS.split(";")[::2])
     assert doc["points"][0] == grid.locate(first[None])[0] + 1
     assert doc["points"][-1] == grid.locate(last[None])[0] + 1
-    assert np.allclose(doc["waypoints"][0], grid.points[doc["points"][0] - 1])
+    assert doc["waypoints"][0] == first.tolist() and doc["waypoints"][-1] == last.tolist()
+    assert doc["units"] == "m" and doc["moves"] == len(doc["waypoints"]) - 1
     # taut vertices lie off the lattice: each point is the one whose cell holds its vertex
     assert doc["smoothing"] == "taut"
     assert np.array_equal(grid.locate(np.asarray(doc["waypoints"]))[1:-1] + 1,

@@ -45,6 +45,20 @@ def whole_number(lo: int, hi: int) -> Callable[[str], int]:
     return parse
 
 
+def positive_number(text: str) -> float:
+    """An argparse ``type``: a finite number ``> 0`` (a one-line error otherwise)."""
+    try:
+        value = float(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{value:g} is not a finite number > 0")
+    return value
+
+
+positive_number.__name__ = "positive number"
+
+
 def add_scheduler_argument(p: argparse.ArgumentParser, *, what: str = "run") -> None:
     """``--scheduler``: the Dask cluster a command runs on (sweep, batch, serve)."""
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local:N",
@@ -165,6 +179,9 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
             p.add_argument(f.cli, action="store_true", help=text)
         elif f.kind == "optional-bool":
             p.add_argument(f.cli, action=argparse.BooleanOptionalAction, default=None,
+                           help=text)
+        elif f.kind == "float":
+            p.add_argument(f.cli, type=positive_number, default=None, metavar="X",
                            help=text)
         elif f.kind == "int":
             assert f.low is not None and f.high is not None
