@@ -183,4 +183,41 @@ def _one_leg(v: NDArray[np.float64], segment_free: SegmentFree, tolerance: float
     path.reverse()
     result = nodes[path].copy()
     result[0], result[-1] = v[0], v[-1]
-    return MovesLeg(result, tests)
+    result, more = _push_out(result, [int(vi[q]) for q in path], [int(ki[q]) for q in path],
+                             cand, real, segment_free, budget, min_move)
+    return MovesLeg(result, tests + more)
+
+
+def _push_out(xyz: NDArray[np.float64], at: list[int], level: list[int],
+              cand: NDArray[np.float64], real: NDArray[np.bool_], segment_free: SegmentFree,
+              budget: float, min_move: float) -> tuple[NDArray[np.float64], int]:
+    """Room for blends: each chosen corner pushed out as far as the budget allows.
+
+    Each corner moves to its farthest offset candidate whose two segments are proven free,
+    while the leg stays within the length budget.
+
+    A corner's clearance beyond the margin is what a controller may spend rounding it, so
+    the length the tolerance leaves is spent there, corner by corner in order.
+    """
+    xyz = xyz.copy()
+    tests = 0
+    total = polyline_length(xyz)
+    for j in range(1, len(xyz) - 1):
+        i, k = at[j], level[j]
+        ups = [u for u in range(cand.shape[1] - 1, k, -1) if real[i, u]]
+        if not ups:
+            continue
+        p = cand[i, ups]                                       # (u, 3) farthest first
+        prev, nxt = xyz[j - 1], xyz[j + 1]
+        ok = np.asarray(segment_free(np.vstack([np.repeat(prev[None], len(p), 0), p]),
+                                     np.vstack([p, np.repeat(nxt[None], len(p), 0)])), bool)
+        tests += 2 * len(p)
+        old = np.linalg.norm(xyz[j] - prev) + np.linalg.norm(nxt - xyz[j])
+        for q in range(len(p)):
+            a, b = np.linalg.norm(p[q] - prev), np.linalg.norm(nxt - p[q])
+            short = (a < min_move and j - 1 > 0) or (b < min_move and j + 1 < len(xyz) - 1)
+            if ok[q] and ok[len(p) + q] and not short and total - old + a + b <= budget:
+                xyz[j] = p[q]
+                total += a + b - old
+                break
+    return xyz, tests

@@ -27,7 +27,7 @@ from antpath.aco.result import PlanResult
 from antpath.geometry.collision import Certificate
 from antpath.request import PlanRequest
 
-__all__ = ["LegDoc", "PlanDoc", "PlanReport"]
+__all__ = ["LegDoc", "PlanDoc", "PlanReport", "TimingDoc"]
 
 LegDoc = TypedDict("LegDoc", {
     "from": int, "to": int, "length": float, "grid_length": float, "optimum": float,
@@ -51,6 +51,17 @@ points
 history
     Best length per colony (the paper's Ddiag; null where no ant arrived).
 """
+
+
+class TimingDoc(TypedDict):
+    """The timed motion (``timing``): a trapezoidal profile of the tool along the path."""
+
+    cycle_time_s: float
+    """Seconds from the first vertex to the last."""
+    segment_times_s: list[float]
+    """Seconds of each segment of ``waypoints``."""
+    stops: list[int]
+    """0-based vertices where the motion stops: every vertex that is not blended."""
 
 
 class PlanDoc(TypedDict):
@@ -108,10 +119,14 @@ class PlanDoc(TypedDict):
     """The scene's length unit (``m`` or ``mm``) of every coordinate, length and clearance
     here; absent for a unitless scene."""
     moves: NotRequired[int]
-    """Segments of the path (what a program moves through), after the move-reduction stage."""
+    """Motion instructions a robot program of the plan writes: one per vertex of
+    ``waypoints`` (the first moves to the start), after the move-reduction stage."""
     move_length_cost: NotRequired[float]
     """What the fewest moves cost in length: ``length / taut length - 1`` (within the
     request's ``move_tolerance``); absent without the taut stage."""
+    timing: NotRequired[TimingDoc]
+    """With ``tool_speed`` and ``tool_acceleration``: the cycle time, each segment's time and
+    the stops (docs/programs.md, Timing)."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
 
@@ -141,6 +156,8 @@ class PlanReport:
         Wall time of plan, smoothing and certification.
     units : str
         The scene's length unit (``"m"``, ``"mm"``; ``""``: unitless).
+    timing : Timing or None
+        The tool's timed motion (``tool_speed``/``tool_acceleration`` requests).
     """
 
     result: PlanResult
@@ -150,6 +167,7 @@ class PlanReport:
     scene_hash: str
     seconds: float
     units: str = ""
+    timing: Any = None
 
     @property
     def waypoints(self) -> NDArray[np.float64]:
@@ -214,10 +232,12 @@ class PlanReport:
         }
         if self.units:
             doc["units"] = self.units
-        doc["moves"] = max(len(result.waypoints) - 1, 0)
+        doc["moves"] = len(result.waypoints)
         if result.taut_length is not None:
             doc["move_length_cost"] = (float(result.length) / result.taut_length - 1.0
                                        if result.taut_length > 0 else 0.0)
+        if self.timing is not None:
+            doc["timing"] = self.timing.to_doc()
         if result.tsp_history is not None:
             doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
         if result.optimal_order_length is not None:

@@ -1,57 +1,89 @@
-"""Moves and blends of the demo plans (issue 25): what a controller gets.
+"""Moves and blends of the demo plans (issue 25): what a controller gets, before and after.
 
-``python -m bench.bench_moves`` plans the demo's RS010N plans (manual and auto, the demo's
-requests) and prints, per plan: moves (segments), segments under 1 mm and under 5 mm (not
-ending at a target), zero-length segments, the Kawasaki AS program's corners with a
-blend of at least 1 mm (AS's tightest) and the median written blend, the path length and
-the certified clearance.
+``python -m bench.bench_moves`` plans the demo's RS010N plans (manual and auto) and its work
+cell plan with the demo's requests, twice in the same process: *before*, the taut path as
+the taut stage leaves it (the move-reduction stage replaced by the identity), and *after*,
+the planner as it is (:mod:`antpath.aco.moves`). Per plan: motion instructions (vertices),
+segments under 1 mm and under 5 mm that do not end at a target, zero-length segments, the
+Kawasaki AS program's corners with a written blend (AS's tightest is 1 mm) and their median,
+the path length, what the fewer moves cost in length, the certified clearance beyond the
+safety margin, and the planner's wall seconds.
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import time
 from pathlib import Path
+from typing import Any
+from unittest import mock
 
 import numpy as np
 
 from bench.common import machine, table
 
 ROOT = Path(__file__).resolve().parents[1]
+KEYS = ("rs010n-manual", "rs010n-auto", "workcell-manual")
+
+
+def _identity(legs: Any, *args: Any, **kwargs: Any) -> list[Any]:
+    from antpath.aco.moves import MovesLeg
+
+    return [MovesLeg(np.asarray(leg, np.float64), 0) for leg in legs]
+
+
+def _row(key: str, stage: str, doc: dict[str, Any], seconds: float) -> list[object]:
+    from antpath.service.artifacts.programs import ProgramOptions
+    from antpath.service.artifacts.programs.common import prepare, target_mask
+    from antpath.service.artifacts.programs.kawasaki_as import accuracy
+
+    xyz = np.asarray(doc["waypoints"], np.float64)
+    seg = np.linalg.norm(np.diff(xyz, axis=0), axis=1) * 1000.0
+    targets = target_mask(doc, len(xyz))
+    at_target = targets[:-1] | targets[1:]
+    motion = prepare(doc, ProgramOptions())
+    written = np.array([accuracy(m)[1] for m in motion.moves])
+    big = written[written > 0]
+    margin = float(doc["safety_margin"])
+    beyond = (float(doc["min_clearance"]) - margin) * 1000.0
+    return [key, stage, len(xyz), int(np.sum((seg < 1.0) & ~at_target)),
+            int(np.sum((seg < 5.0) & ~at_target)), int(np.sum(seg == 0.0)), int(big.size),
+            f"{float(np.median(big)) if big.size else 0.0:.1f}", f"{float(doc['length']):.4f}",
+            f"{100 * float(doc.get('move_length_cost', 0.0)):.2f}", f"{beyond:.3f}",
+            f"{seconds:.2f}"]
 
 
 def rows() -> list[list[object]]:
     import antpath
-    from antpath.service.artifacts.programs import ProgramOptions
-    from antpath.service.artifacts.programs.common import prepare
     from antpath.service.cli.commands.demo import RUNS
 
     out: list[list[object]] = []
+    planners: dict[str, Any] = {}
     for run in RUNS:
-        if not run.key.startswith("rs010n"):
+        if run.key not in KEYS:
             continue
-        planner = antpath.Planner(ROOT / "service" / "examples" / run.scene)
+        planner = planners.setdefault(run.scene, antpath.Planner(ROOT / "service" / "examples"
+                                                                  / run.scene))
         req = run.request
-        report = planner.plan(req.waypoints, mode=req.mode, preset=req.preset, seed=req.seed)
-        doc = report.to_doc()
-        xyz = np.asarray(doc["waypoints"])
-        seg = np.linalg.norm(np.diff(xyz, axis=0), axis=1) * 1000.0
-        targets = {tuple(t) for t in np.asarray(req.waypoints).tolist()}
-        at_target = np.array([tuple(p) in targets for p in xyz[1:].tolist()])
-        motion = prepare(doc, ProgramOptions(units="m") if "units" in
-                         ProgramOptions.__dataclass_fields__ else ProgramOptions())
-        blends = np.array([m.blend for m in motion.moves])
-        big = blends[blends >= 1.0]
-        out.append([run.key, len(seg), int(np.sum((seg < 1.0) & ~at_target)),
-                    int(np.sum((seg < 5.0) & ~at_target)), int(np.sum(seg == 0.0)),
-                    int(big.size), float(np.median(big)) if big.size else 0.0,
-                    float(doc["length"]), float(doc["min_clearance"] or 0.0) * 1000.0])
+        planner.plan(req.waypoints, mode=req.mode, preset=req.preset, seed=req.seed)  # warm
+        for stage in ("before", "after"):
+            patch = (mock.patch("antpath.aco.planner.fewest_moves", _identity)
+                     if stage == "before" else contextlib.nullcontext())
+            with patch:
+                t0 = time.perf_counter()
+                report = planner.plan(req.waypoints, mode=req.mode, preset=req.preset,
+                                      seed=req.seed)
+                seconds = time.perf_counter() - t0
+            out.append(_row(run.key, stage, dict(report.to_doc()), seconds))
     return out
 
 
 def main() -> None:
     print(machine(), file=sys.stderr)
-    print(table(["plan", "moves", "< 1 mm", "< 5 mm", "zero", "AS blends >= 1 mm",
-                 "median blend mm", "length m", "min clearance mm"], rows()))
+    print(table(["plan", "stage", "moves", "< 1 mm", "< 5 mm", "zero", "AS blends",
+                 "median blend mm", "length m", "length cost %", "clearance - margin mm",
+                 "seconds"], rows()))
 
 
 if __name__ == "__main__":

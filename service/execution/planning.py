@@ -20,11 +20,12 @@ from antpath.aco.errors import ACOError
 from antpath.aco.params import PARAMETERS, with_overrides
 from antpath.aco.planner import PAPER_AUTO_MAX_WALKS, paper_auto_walks
 from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
-from antpath.geometry.collision import World
+from antpath.geometry.collision import Certificate, World
 from antpath.geometry.grid import Grid
 from antpath.geometry.scene import Scene
 from antpath.report import PlanReport
 from antpath.request import PlanRequest
+from antpath.service.execution.timing import Timing, blended, trapezoid_times
 
 __all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walks",
            "check_auto_work", "plan_report", "solver_params", "validate_request"]
@@ -234,9 +235,41 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         a, b = result.waypoints[seg], result.waypoints[seg + 1]
         raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
                               "obstacle; this is a bug, please report it with the recording")
+    timing = None
+    if request.tool_speed is not None and request.tool_acceleration is not None:
+        timing = plan_timing(result, cert, scene, speed=request.tool_speed,
+                             acceleration=request.tool_acceleration)
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
                       scene_hash=scene.content_hash, seconds=time.perf_counter() - t0,
-                      units=scene.units)
+                      units=scene.units, timing=timing)
+
+
+def leg_ends(result: aco.PlanResult) -> np.ndarray:
+    """(P,) bool: True at the vertices of ``result.waypoints`` that are targets (leg ends)."""
+    n = len(result.waypoints)
+    mask = np.zeros(n, bool)
+    if n:
+        mask[0] = mask[-1] = True
+    at = 0
+    for leg in result.legs:
+        at += max(len(leg.waypoints) - 1, 0)
+        if at < n:
+            mask[at] = True
+    return mask
+
+
+def plan_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, *, speed: float,
+                acceleration: float) -> Timing:
+    """The tool's trapezoidal timing of a certified path (:mod:`.timing`).
+
+    It stops at the targets and at every corner where no blend fits: with units, a blend
+    of at least 1 mm (Kawasaki AS's tightest) beyond the safety margin; unitless, any.
+    """
+    per = MM_PER_SCENE_UNIT.get(scene.units)
+    minimum = 1.0 / per if per is not None else 1e-12
+    go = blended(result.waypoints, np.asarray(cert.waypoint_clearance, np.float64),
+                 leg_ends(result), margin=float(scene.safety_margin), minimum=minimum)
+    return trapezoid_times(result.waypoints, ~go, speed=speed, acceleration=acceleration)
 
 
 class Tee:

@@ -108,7 +108,7 @@ def test_plan_json_contract(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert doc["points"][0] == grid.locate(first[None])[0] + 1
     assert doc["points"][-1] == grid.locate(last[None])[0] + 1
     assert doc["waypoints"][0] == first.tolist() and doc["waypoints"][-1] == last.tolist()
-    assert doc["units"] == "m" and doc["moves"] == len(doc["waypoints"]) - 1
+    assert doc["units"] == "m" and doc["moves"] == len(doc["waypoints"])
     # taut vertices lie off the lattice: each point is the one whose cell holds its vertex
     assert doc["smoothing"] == "taut"
     assert np.array_equal(grid.locate(np.asarray(doc["waypoints"]))[1:-1] + 1,

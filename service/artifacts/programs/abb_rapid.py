@@ -79,7 +79,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     pages = chunks(len(motion.moves), PAGE_MOVES)
     name = program_name(motion.name, len(pages))
     lines = [f"MODULE MOD_{name}"]
-    lines += [f"  ! {h}" for h in header_lines(motion)]
+    lines += [f"  ! {h}" for h in header_lines(
+        motion, written=[zone(m.blend)[1] for m in motion.moves])]
     lines.append("  ! tool0/wobj0: replace by the tool and work object the plan was made for")
     if float(motion.speed) in SPEEDS:
         speed = f"v{int(motion.speed)}"

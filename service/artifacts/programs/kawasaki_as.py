@@ -78,7 +78,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     if motion.home is not None:
         home = "  JMOVE #[" + ",".join(fmt(v, 4) for v in motion.home) + "] ; home"
     lines = [f".PROGRAM {name}()"]
-    lines += [f"  ; {h}" for h in header_lines(motion)]
+    lines += [f"  ; {h}" for h in header_lines(
+        motion, written=[accuracy(m)[1] for m in motion.moves])]
     lines += [f"  SPEED {fmt(motion.speed, 1)} MM/S ALWAYS", "  ACCURACY 1 ALWAYS"]
     if home:
         lines += ["  ACCURACY 1 FINE", home]

@@ -74,7 +74,8 @@ def render(motion: Motion) -> list[ProgramFile]:
         home = ("  PTP {" + ", ".join(f"A{k + 1} {fmt(v, 4)}" for k, v in enumerate(motion.home))
                 + "} ; home")
     lines = [f"DEF {name}( )", "  EXT BAS (BAS_COMMAND :IN, REAL :IN)"]
-    lines += [f"  ; {h}" for h in header_lines(motion)]
+    lines += [f"  ; {h}" for h in header_lines(
+        motion, written=[floor_to(m.blend, 0.01) for m in motion.moves])]
     lines += ["  BAS (#INITMOV, 0)",
               "  $BASE = $NULLFRAME ; the robot base frame (when $ROBROOT is $WORLD)",
               "  $TOOL = TOOL_DATA[1] ; the tool whose TCP the plan moved",

@@ -48,7 +48,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     name = program_name(motion.name)
     v = fmt(motion.speed / 1000.0, 4)
     lines = [f"def {name}():"]
-    lines += [f"  # {h}" for h in header_lines(motion, unit="m")]
+    lines += [f"  # {h}" for h in header_lines(
+        motion, unit="m", written=[floor_to(m.blend, 0.01) for m in motion.moves])]
     home = None
     if motion.home is not None:
         home = ("  movej([" + ", ".join(fmt(math.radians(j), 7) for j in motion.home)
