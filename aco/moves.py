@@ -90,7 +90,8 @@ def _outward(v: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def fewest_moves(legs: Sequence[NDArray[np.float64]], segment_free: SegmentFree, *,
                  tolerance: float, offsets: Sequence[float], min_move: float,
-                 quantum: float = 0.0, window: int = MOVE_WINDOW) -> list[MovesLeg]:
+                 quantum: float = 0.0, window: int = MOVE_WINDOW,
+                 caps: Sequence[float] | None = None) -> list[MovesLeg]:
     """The fewest-segment polyline of each leg (see the module docstring).
 
     Parameters
@@ -109,6 +110,9 @@ def fewest_moves(legs: Sequence[NDArray[np.float64]], segment_free: SegmentFree,
         Offset candidates are rounded to multiples of it (``0``: not rounded).
     window : int
         Farthest reach of a segment along the leg, in vertices.
+    caps : sequence of float, optional
+        A longest length per leg besides the tolerance (the planner passes the vertex
+        shortcut's, so the stage never makes a leg longer than the smoothing before taut).
 
     Returns
     -------
@@ -117,17 +121,20 @@ def fewest_moves(legs: Sequence[NDArray[np.float64]], segment_free: SegmentFree,
     """
     offs = np.asarray([o for o in offsets if o > 0], np.float64)
     out: list[MovesLeg] = []
-    for xyz in legs:
+    for k, xyz in enumerate(legs):
         v = np.asarray(xyz, np.float64).reshape(-1, 3)
         if len(v) <= 2:
             out.append(MovesLeg(v.copy(), 0))
             continue
-        out.append(_one_leg(v, segment_free, tolerance, offs, min_move, quantum,
+        budget = polyline_length(v) * (1.0 + tolerance)
+        if caps is not None:
+            budget = max(min(budget, float(caps[k])), polyline_length(v))
+        out.append(_one_leg(v, segment_free, budget * (1.0 + 1e-12), offs, min_move, quantum,
                             max(int(window), 1)))
     return out
 
 
-def _one_leg(v: NDArray[np.float64], segment_free: SegmentFree, tolerance: float,
+def _one_leg(v: NDArray[np.float64], segment_free: SegmentFree, budget: float,
              offs: NDArray[np.float64], min_move: float, quantum: float,
              window: int) -> MovesLeg:
     n = len(v)
@@ -163,7 +170,6 @@ def _one_leg(v: NDArray[np.float64], segment_free: SegmentFree, tolerance: float
     w[src[ok], dst[ok]] = np.where(length[ok] > 0, length[ok], 0.0)
     start = int(np.flatnonzero(vi == 0)[0])
     end = int(np.flatnonzero(vi == n - 1)[0])
-    budget = polyline_length(v) * (1.0 + tolerance) * (1.0 + 1e-12)
     best = np.full(m, np.inf)
     best[start] = 0.0
     parents: list[NDArray[np.int64]] = []

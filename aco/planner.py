@@ -376,6 +376,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
         def h_to(t: int) -> NDArray[np.float64] | None:
             return legs.field(t).h if t in legs.fields or len(fresh) <= FIELD_LEGS else None
 
+        before = [polyline_length(c) for c in coords]
         taut = taut_legs(graph, ends, h_to, coords, segment_free, budget=budget,
                          lattice=lattice)  # type: ignore[arg-type]
         coords = [r.xyz for r in taut]
@@ -385,7 +386,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
             pitch = float(np.min(np.asarray(grid.pitch, np.float64)))
             fewer = fewest_moves(coords, segment_free, tolerance=plan.move_tolerance,
                                  offsets=[f * pitch for f in MOVE_OFFSETS],
-                                 min_move=plan.min_move, quantum=plan.quantum)
+                                 min_move=plan.min_move, quantum=plan.quantum, caps=before)
             coords = [r.xyz for r in fewer]
     if exact is not None or smoothing == "taut" and segment_free is not None:
         # a taut vertex (or exact target) lies off the lattice: its point is the one whose

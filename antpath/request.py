@@ -84,7 +84,7 @@ class PlanRequest:
         cli="--taut-budget", low=0, high=TAUT_BUDGET_MAX))
     move_tolerance: float | None = field(default=None, metadata=_meta(
         "solver", "the fewest moves may make the taut path this much longer, a fraction > 0 "
-        f"(default {MOVE_TOLERANCE_DEFAULT:g} = {100 * MOVE_TOLERANCE_DEFAULT:g} %)",
+        f"(default {MOVE_TOLERANCE_DEFAULT:g}, half a percent)",
         cli="--move-tolerance"))
     tool_speed: float | None = field(default=None, metadata=_meta(
         "run", "the tool's path speed limit, scene units per second (> 0): with "

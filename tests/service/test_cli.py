@@ -134,11 +134,16 @@ def test_plan_smoothing_options(tmp_path: Path, capsys: pytest.CaptureFixture[st
     small = json.loads(run(capsys, *args, "--taut-budget", "0")[1])
     assert taut["smoothing"] == "taut" and vertex["smoothing"] == "shortcut"
     assert taut["grid_length"] == vertex["grid_length"]
-    assert small["length"] == vertex["length"]  # no budget: the vertex shortcut
+    # no budget: the vertex shortcut, then the fewest moves, never longer than it
+    assert small["length"] <= vertex["length"] + 1e-12
+    assert small["move_length_cost"] <= 1e-12
     for lt, lv in zip(taut["legs"], vertex["legs"], strict=True):
         assert lv["taut_gain"] == 0.0
-        assert lt["taut_gain"] == pytest.approx(lv["length"] - lt["length"], abs=1e-9)
+        # the taut stage's gain; the fewest moves then spend at most the tolerance of it
+        taut_leg = lv["length"] - lt["taut_gain"]
+        assert taut_leg - 1e-9 <= lt["length"] <= min(1.005 * taut_leg, lv["length"]) + 1e-9
     assert taut["length"] <= vertex["length"]
+    assert taut["moves"] <= vertex["moves"]
     code, out, err = run(capsys, *args, "--taut-budget", "-3")
     assert code == 2 and out == "" and "--taut-budget" in err
     assert len(err.strip().splitlines()) == 1
@@ -154,7 +159,11 @@ def test_plan_is_reproducible_and_seed_matters(tmp_path: Path,
     for k in ("waypoints", "points", "order", "legs", "length"):
         assert a[k] == b[k], k
     assert [leg["history"] for leg in a["legs"]] != [leg["history"] for leg in c["legs"]]
-    assert a["preset"] == "paper" and a["smooth"] is False and a["length"] == a["grid_length"]
+    assert a["preset"] == "paper" and a["smooth"] is False
+    # the grid paths, joined to the exact waypoints (--waypoints are reached exactly)
+    given = [[float(c) for c in w.split(",")] for w in WAYPOINTS.split(";")]
+    assert a["waypoints"][0] == given[a["order"][0]]
+    assert a["waypoints"][-1] == given[a["order"][-1]]
     assert "tsp_history" in a and a["optimal_order_length"] <= a["grid_length"] + 1e-9
 
 

@@ -5,12 +5,14 @@ for ``antpath plan --plot``, ``antpath replay --plot`` and ``antpath demo``."""
 from __future__ import annotations
 
 import io
+import json
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from antpath.geometry.grid import build_grid
+from antpath.geometry.scene import parse_scene
 from antpath.request import PlanRequest
 from antpath.service.artifacts import plots
 from antpath.service.cli.commands.demo import RUNS, run_demo
@@ -47,9 +49,15 @@ def _texts(fig) -> list[str]:
 
 @pytest.fixture(scope="module")
 def rs010n():
-    scene = load_scene_file(EXAMPLES / "rs010n.json")
+    # the example without its units and margin: a unitless scene whose taut path grazes
+    example = load_scene_file(EXAMPLES / "rs010n.json")
+    assert plots.scene_units(example) == "m" and example.safety_margin == 0.01
+    doc = json.loads((EXAMPLES / "rs010n.json").read_text())
+    doc.pop("units")
+    scene = parse_scene(doc)
     grid = build_grid(scene)
-    auto = plan_report(scene, grid, PlanRequest(waypoints=RS010N, mode="auto", seed=11)).to_doc()
+    auto = plan_report(scene, grid, PlanRequest(waypoints=RS010N, mode="auto", seed=11,
+                                                move_tolerance=1e-12)).to_doc()
     return scene, grid, auto
 
 
