@@ -81,7 +81,9 @@ def abb_rapid(text: str) -> list[Read]:
               rf"\[0,0,0,0\],\[9E9,9E9,9E9,9E9,9E9,9E9\]\]")
     for line in text.splitlines():
         line = line.split("!")[0].strip()
-        m = re.fullmatch(rf"(MoveL|MoveJ) {target}, (\w+), (\w+), tool0 \\WObj:=wobj0;", line)
+        # the speed: a speeddata name, or a literal one (a move timed by the plan)
+        m = re.fullmatch(rf"(MoveL|MoveJ) {target}, (\w+|\[{NUM},500,5000,1000\]), (\w+), "
+                         r"tool0 \\WObj:=wobj0;", line)
         if m:
             p = [float(m.group(k)) for k in range(2, 5)]
             w, x, y, z = (float(m.group(k)) for k in range(5, 9))

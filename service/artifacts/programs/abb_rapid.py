@@ -69,7 +69,8 @@ def _move_lines(motion: Motion, idx: range, speed: str) -> list[str]:
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "MoveJ" if m.kind == "joint" else "MoveL"
-        out.append(f"    {verb} {robtarget(motion, m)}, {speed}, {zname}, tool0 \\WObj:=wobj0;"
+        own = speed if m.speed is None else f"[{fmt(m.speed, 1)},500,5000,1000]"
+        out.append(f"    {verb} {robtarget(motion, m)}, {own}, {zname}, tool0 \\WObj:=wobj0;"
                    f" ! {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
     return out
 

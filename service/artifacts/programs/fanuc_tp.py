@@ -99,7 +99,8 @@ def _page(motion: Motion, name: str, idx: range, *, first: bool, last: bool,
         if m.kind == "joint":
             mn.append(f"J P[{n}] 10% {term}")
         else:
-            mn.append(f"L P[{n}] {speed}mm/sec {term}")
+            own = speed if m.speed is None else max(1, math.floor(m.speed + 1e-9))
+            mn.append(f"L P[{n}] {own}mm/sec {term}")
         pos.append(position(motion, m, n))
     if home is not None and last:
         n += 1

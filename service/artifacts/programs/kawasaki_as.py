@@ -65,6 +65,8 @@ def _move_lines(motion: Motion, idx: range) -> list[str]:
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "JMOVE" if m.kind == "joint" else "LMOVE"
         out.append(f"  {acc}")
+        if m.speed is not None and m.speed != motion.speed:  # SPEED without ALWAYS: this move
+            out.append(f"  SPEED {fmt(m.speed, 1)} MM/S")
         out.append(f"  {verb} {trans(motion, m)} ; {i + 1} {what}, blend {fmt(used, 1)} mm"
                    f"{clear}")
     return out

@@ -50,8 +50,13 @@ def frame(motion: Motion, move: Move) -> str:
 
 def _move_lines(motion: Motion, idx: range) -> list[str]:
     out = []
+    vel: float | None = None if any(m.speed is not None for m in motion.moves) else motion.speed
     for i in idx:
         m = motion.moves[i]
+        v = motion.speed if m.speed is None else m.speed
+        if vel is None or v != vel:  # the timing's speed of this move (each page sets its own)
+            out.append(f"  $VEL.CP = {fmt(v / 1000.0, 4)} ; m/s")
+            vel = v
         d = floor_to(m.blend, 0.01)
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"

@@ -62,7 +62,8 @@ def render(motion: Motion) -> list[ProgramFile]:
         if m.kind == "joint":
             call = f"movej({pose(motion, m)}, a={JOINT_ACCEL}, v={JOINT_SPEED}, r={fmt(r, 5)})"
         else:
-            call = f"movel({pose(motion, m)}, a={ACCEL}, v={v}, r={fmt(r, 5)})"
+            own = v if m.speed is None else fmt(m.speed / 1000.0, 4)
+            call = f"movel({pose(motion, m)}, a={ACCEL}, v={own}, r={fmt(r, 5)})"
         lines.append(f"  {call}  # {i + 1} {what}, blend {fmt(r * 1000, 2)} mm{clear}")
     if home:
         lines.append(home)
