@@ -116,6 +116,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "scale": _lazy("bench_scale"),
     "startup": _lazy("bench_startup"),
     "robot": _lazy("bench_robot"),
+    "moves": _lazy("bench_moves"),
 }
 
 

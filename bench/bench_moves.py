@@ -21,7 +21,7 @@ from unittest import mock
 
 import numpy as np
 
-from bench.common import machine, table
+from bench.common import Section, machine, table
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("rs010n-manual", "rs010n-auto", "workcell-manual")
@@ -79,11 +79,38 @@ def rows() -> list[list[object]]:
     return out
 
 
+HEADERS = ["plan", "stage", "moves", "< 1 mm", "< 5 mm", "zero", "AS blends",
+           "median blend mm", "length m", "length cost %", "clearance - margin mm",
+           "seconds"]
+
+
+def run(*, quick: bool = False, runs: int = 1) -> Section:
+    """The ``moves`` section: the table and the issue's targets on the RS010N demo plans."""
+    sec = Section("moves", "Few moves: what a controller gets (issue 25)")
+    got = rows()
+    sec.add("The demo's plans (`antpath demo`'s requests, the examples with `units: m` and "
+            "their default 10 mm margin), planned twice in one process: *before*, the taut "
+            "path as the taut stage leaves it (the move-reduction stage replaced by the "
+            "identity); *after*, the planner (`antpath.aco.moves`, tolerance 0.5 %). Moves = "
+            "motion instructions (vertices); `< 1 mm`, `< 5 mm`: segments that do not end at a "
+            "target; AS blends: corners the Kawasaki AS program rounds (ACCURACY >= 1 mm, the "
+            "safe blend beyond the margin, requested 10 mm); seconds: one plan, wall.\n\n"
+            + table(HEADERS, got))
+    after = [r for r in got if r[1] == "after" and str(r[0]).startswith("rs010n")]
+    worst = max(int(r[2]) for r in after)
+    sec.target("RS010N demo plans (manual and auto) <= 20 moves each", worst <= 20,
+               ", ".join(f"{r[0]}: {r[2]}" for r in after))
+    micro = sum(int(r[3]) for r in got if r[1] == "after")
+    sec.target("no move under 1 mm unless it ends at a target (demo plans)", micro == 0,
+               f"{micro} such segments")
+    cost = max(float(r[9]) for r in got if r[1] == "after")
+    sec.target("length within 0.5 % of the taut path", cost <= 0.5, f"worst {cost:.2f} %")
+    return sec
+
+
 def main() -> None:
     print(machine(), file=sys.stderr)
-    print(table(["plan", "stage", "moves", "< 1 mm", "< 5 mm", "zero", "AS blends",
-                 "median blend mm", "length m", "length cost %", "clearance - margin mm",
-                 "seconds"], rows()))
+    print(table(HEADERS, rows()))
 
 
 if __name__ == "__main__":
