@@ -218,9 +218,9 @@ def _push_out(xyz: NDArray[np.float64], at: list[int], level: list[int],
         ok = np.asarray(segment_free(np.vstack([np.repeat(prev[None], len(p), 0), p]),
                                      np.vstack([p, np.repeat(nxt[None], len(p), 0)])), bool)
         tests += 2 * len(p)
-        old = np.linalg.norm(xyz[j] - prev) + np.linalg.norm(nxt - xyz[j])
+        old = float(np.linalg.norm(xyz[j] - prev) + np.linalg.norm(nxt - xyz[j]))
         for q in range(len(p)):
-            a, b = np.linalg.norm(p[q] - prev), np.linalg.norm(nxt - p[q])
+            a, b = float(np.linalg.norm(p[q] - prev)), float(np.linalg.norm(nxt - p[q]))
             short = (a < min_move and j - 1 > 0) or (b < min_move and j + 1 < len(xyz) - 1)
             if ok[q] and ok[len(p) + q] and not short and total - old + a + b <= budget:
                 xyz[j] = p[q]

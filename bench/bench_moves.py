@@ -33,7 +33,7 @@ def _identity(legs: Any, *args: Any, **kwargs: Any) -> list[Any]:
     return [MovesLeg(np.asarray(leg, np.float64), 0) for leg in legs]
 
 
-def _row(key: str, stage: str, doc: dict[str, Any], seconds: float) -> list[object]:
+def _row(key: str, stage: str, doc: dict[str, Any], seconds: float) -> list[Any]:
     from antpath.service.artifacts.programs import ProgramOptions
     from antpath.service.artifacts.programs.common import prepare, target_mask
     from antpath.service.artifacts.programs.kawasaki_as import accuracy
@@ -54,11 +54,11 @@ def _row(key: str, stage: str, doc: dict[str, Any], seconds: float) -> list[obje
             f"{seconds:.2f}"]
 
 
-def rows() -> list[list[object]]:
+def rows() -> list[list[Any]]:
     import antpath
     from antpath.service.cli.commands.demo import RUNS
 
-    out: list[list[object]] = []
+    out: list[list[Any]] = []
     planners: dict[str, Any] = {}
     for run in RUNS:
         if run.key not in KEYS:
