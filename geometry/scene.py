@@ -6,7 +6,8 @@ A scene document is a JSON object (or an already parsed YAML mapping)::
      "cells": [nx, ny, nz]  or  "pitch": p,
      "tool": {"sphere": r}  or  {"box": [hx, hy, hz]},
      "connectivity": "26" | "18" | "6" | "paper",
-     "obstacles": [...]}
+     "obstacles": [...],
+     "robot": {...}}                       # optional: the arm (geometry/robot/spec.py)
 
 See :func:`parse_scene` for every field. The module is pure: mesh bytes are handed in by the
 caller's ``load_mesh`` callback; nothing here touches the file system.
@@ -28,6 +29,8 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # trimesh is imported when a mesh is read (a scene of shapes needs none)
     import trimesh
 
+    from antpath.geometry.robot.spec import RobotLoader, RobotSpec
+
 from antpath.geometry.budget import DEFAULT_MAX_MEMORY, check_budget
 from antpath.geometry.errors import GridLimitError, MeshError, SceneError
 from antpath.geometry.lattice import CONNECTIVITIES
@@ -43,8 +46,13 @@ __all__ = [
     "Scene",
     "SphereObstacle",
     "Tool",
+    "as_mapping",
+    "as_number",
+    "as_vec3",
+    "check_keys",
     "load_mesh_bytes",
     "mesh_summary",
+    "parse_mesh_entry",
     "parse_scene",
     "placement_matrix",
     "scene_to_doc",
@@ -195,6 +203,11 @@ class Scene:
         scene (and of its plans); ``""`` when the document does not say (unitless, the
         paper's semantics). With units, the safety margin defaults to
         :data:`DEFAULT_MARGIN_M` (10 mm).
+    robot : RobotSpec or None
+        The arm that carries the tool (the document's ``robot`` entry, issue 24;
+        :mod:`antpath.geometry.robot.spec`); the scene's units are then metres (``units``
+        is ``"m"``). None: the
+        tool flies alone, as before.
     """
 
     workspace_min: NDArray[np.float64]
@@ -206,6 +219,7 @@ class Scene:
     content_hash: str
     safety_margin: float = 0.0
     units: str = ""
+    robot: RobotSpec | None = None
 
     @property
     def planning_tool(self) -> Tool:
@@ -247,21 +261,24 @@ def _fail(field_path: str, message: str) -> SceneError:
     return SceneError(message, field=field_path)
 
 
-def _check_keys(obj: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+def check_keys(obj: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+    """Refuse a key of ``obj`` not in ``allowed`` (SceneError naming ``where.key``)."""
     for key in obj:
         if not isinstance(key, str) or key not in allowed:
             path = f"{where}.{key}" if where else str(key)
             raise _fail(path, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
 
 
-def _mapping(value: Any, where: str) -> Mapping[str, Any]:
+def as_mapping(value: Any, where: str) -> Mapping[str, Any]:
+    """``value`` when it is a mapping, else a SceneError naming ``where``."""
     if not isinstance(value, Mapping):
         raise _fail(where, f"must be an object, got {type(value).__name__}")
     return value
 
 
-def _number(value: Any, where: str, *, positive: bool = False,
+def as_number(value: Any, where: str, *, positive: bool = False,
             nonnegative: bool = False) -> float:
+    """A finite number (optionally > 0 or >= 0) as float, else a SceneError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise _fail(where, f"must be a number, got {type(value).__name__}")
     try:
@@ -277,11 +294,12 @@ def _number(value: Any, where: str, *, positive: bool = False,
     return out
 
 
-def _vec3(value: Any, where: str, *, positive: bool = False,
+def as_vec3(value: Any, where: str, *, positive: bool = False,
           nonnegative: bool = False) -> NDArray[np.float64]:
+    """A list of 3 numbers as a (3,) float64 array, else a SceneError naming ``where``."""
     if isinstance(value, str | bytes) or not isinstance(value, Sequence) or len(value) != 3:
         raise _fail(where, "must be a list of 3 numbers")
-    return np.array([_number(v, f"{where}[{i}]", positive=positive, nonnegative=nonnegative)
+    return np.array([as_number(v, f"{where}[{i}]", positive=positive, nonnegative=nonnegative)
                      for i, v in enumerate(value)], np.float64)
 
 
@@ -454,7 +472,7 @@ def mesh_summary(mesh: trimesh.Trimesh) -> dict[str, Any]:
 # ----------------------------------------------------------------------------- parsing
 
 _TOP_KEYS = ("workspace", "cells", "pitch", "tool", "connectivity", "safety_margin",
-             "obstacles", "units")
+             "obstacles", "units", "robot")
 #: The length units a scene may state (issue 25), and the metres in one of each.
 UNITS = {"m": 1.0, "mm": 1e-3}
 #: The safety margin of a scene that states its units but no margin: 10 mm.
@@ -479,9 +497,13 @@ _MESH_KEYS = ("mesh", "mesh_id", "scale", "position", "rotation_deg")
 _AXES = ("x", "y", "z")
 
 
-def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
+def parse_mesh_entry(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
                 canon: list[Any]) -> MeshObstacle:
-    _check_keys(ob, _MESH_KEYS, where)
+    """Read one mesh entry (``mesh``/``mesh_id``, ``scale``, ``position``, ``rotation_deg``).
+
+    Appends its canonical form (the mesh's sha256 and placement) to ``canon``.
+    """
+    check_keys(ob, _MESH_KEYS, where)
     if "mesh" in ob and "mesh_id" in ob:
         raise _fail(where, "give either 'mesh' or 'mesh_id', not both")
     key = "mesh" if "mesh" in ob else "mesh_id"
@@ -490,12 +512,12 @@ def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
         raise _fail(f"{where}.{key}", "must be a non-empty string")
     raw_scale = ob.get("scale", 1.0)
     if isinstance(raw_scale, int | float) and not isinstance(raw_scale, bool):
-        s = _number(raw_scale, f"{where}.scale", positive=True)
+        s = as_number(raw_scale, f"{where}.scale", positive=True)
         scale = np.array([s, s, s])
     else:
-        scale = _vec3(raw_scale, f"{where}.scale", positive=True)
-    position = _vec3(ob.get("position", [0, 0, 0]), f"{where}.position")
-    rotation = _vec3(ob.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg")
+        scale = as_vec3(raw_scale, f"{where}.scale", positive=True)
+    position = as_vec3(ob.get("position", [0, 0, 0]), f"{where}.position")
+    rotation = as_vec3(ob.get("rotation_deg", [0, 0, 0]), f"{where}.rotation_deg")
     if load_mesh is None:
         raise _fail(f"{where}.{key}", "mesh obstacles need a mesh loader, none was given")
     source = load_mesh(ob, where)
@@ -517,7 +539,7 @@ def _parse_mesh(ob: Mapping[str, Any], where: str, load_mesh: MeshLoader | None,
 
 def _parse_points(value: Any, where: str, n_points: int, canon: list[Any]) -> PointObstacle:
     if isinstance(value, Mapping):
-        _check_keys(value, ("from", "to"), where)
+        check_keys(value, ("from", "to"), where)
         for k in ("from", "to"):
             if k not in value:
                 raise _fail(f"{where}.{k}", "missing")
@@ -548,46 +570,46 @@ def _parse_points(value: Any, where: str, n_points: int, canon: list[Any]) -> Po
 
 def _parse_obstacle(ob: Any, where: str, n_points: int, load_mesh: MeshLoader | None,
                     canon: list[Any]) -> Obstacle:
-    ob = _mapping(ob, where)
+    ob = as_mapping(ob, where)
     if "mesh" in ob or "mesh_id" in ob:
-        return _parse_mesh(ob, where, load_mesh, canon)
+        return parse_mesh_entry(ob, where, load_mesh, canon)
     kinds = [k for k in ("box", "sphere", "cylinder", "points") if k in ob]
     if len(kinds) != 1:
-        _check_keys(ob, ("mesh", "mesh_id", "box", "sphere", "cylinder", "points"), where)
+        check_keys(ob, ("mesh", "mesh_id", "box", "sphere", "cylinder", "points"), where)
         raise _fail(where, "needs exactly one of mesh, mesh_id, box, sphere, cylinder, points")
     kind = kinds[0]
-    _check_keys(ob, (kind,), where)
+    check_keys(ob, (kind,), where)
     w = f"{where}.{kind}"
     if kind == "points":
         return _parse_points(ob[kind], w, n_points, canon)
-    body = _mapping(ob[kind], w)
+    body = as_mapping(ob[kind], w)
     if kind == "box":
-        _check_keys(body, ("min", "max"), w)
+        check_keys(body, ("min", "max"), w)
         for k in ("min", "max"):
             if k not in body:
                 raise _fail(f"{w}.{k}", "missing")
-        lo, hi = _vec3(body["min"], f"{w}.min"), _vec3(body["max"], f"{w}.max")
+        lo, hi = as_vec3(body["min"], f"{w}.min"), as_vec3(body["max"], f"{w}.max")
         bad = np.flatnonzero(hi < lo)
         if bad.size:
             raise _fail(f"{w}.max", f"max is below min along {_AXES[int(bad[0])]}")
         canon.append({"box": {"min": lo.tolist(), "max": hi.tolist()}})
         return BoxObstacle(min=lo, max=hi)
     if kind == "sphere":
-        _check_keys(body, ("center", "radius"), w)
+        check_keys(body, ("center", "radius"), w)
         for k in ("center", "radius"):
             if k not in body:
                 raise _fail(f"{w}.{k}", "missing")
-        c = _vec3(body["center"], f"{w}.center")
-        r = _number(body["radius"], f"{w}.radius", nonnegative=True)
+        c = as_vec3(body["center"], f"{w}.center")
+        r = as_number(body["radius"], f"{w}.radius", nonnegative=True)
         canon.append({"sphere": {"center": c.tolist(), "radius": r}})
         return SphereObstacle(center=c, radius=r)
-    _check_keys(body, ("center", "radius", "height", "axis"), w)
+    check_keys(body, ("center", "radius", "height", "axis"), w)
     for k in ("center", "radius", "height"):
         if k not in body:
             raise _fail(f"{w}.{k}", "missing")
-    c = _vec3(body["center"], f"{w}.center")
-    r = _number(body["radius"], f"{w}.radius", nonnegative=True)
-    h = _number(body["height"], f"{w}.height", nonnegative=True)
+    c = as_vec3(body["center"], f"{w}.center")
+    r = as_number(body["radius"], f"{w}.radius", nonnegative=True)
+    h = as_number(body["height"], f"{w}.height", nonnegative=True)
     axis = body.get("axis", "z")
     if axis not in _AXES:
         raise _fail(f"{w}.axis", f"must be 'x', 'y' or 'z', got {axis!r}")
@@ -596,7 +618,7 @@ def _parse_obstacle(ob: Any, where: str, n_points: int, load_mesh: MeshLoader | 
 
 
 def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
-                max_cells: int | None = None,
+                load_robot: RobotLoader | None = None, max_cells: int | None = None,
                 max_memory: int | None = DEFAULT_MAX_MEMORY, budget_for: str = "plan") -> Scene:
     """Validate a scene document and build the :class:`Scene`.
 
@@ -619,6 +641,10 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     load_mesh : callable, optional
         ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
         has mesh obstacles.
+    load_robot : callable, optional
+        ``load_robot(robot_mapping, field_path) -> RobotSource``
+        (:data:`antpath.geometry.robot.spec.RobotLoader`); required when the scene has a
+        ``robot`` entry (:func:`antpath.geometry.robot.spec.parse_robot`).
     max_cells : int, optional
         Upper limit of ``nx*ny*nz`` (default none).
     max_memory : int or None, optional
@@ -643,17 +669,17 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     MeshError
         A mesh cannot be read or is unusable.
     """
-    doc = _mapping(doc, "scene")
-    units = parse_units(doc)
-    _check_keys(doc, _TOP_KEYS, "")
+    doc = as_mapping(doc, "scene")
+    stated = parse_units(doc)
+    check_keys(doc, _TOP_KEYS, "")
     if "workspace" not in doc:
         raise _fail("workspace", "missing")
-    ws = _mapping(doc["workspace"], "workspace")
-    _check_keys(ws, ("min", "max"), "workspace")
+    ws = as_mapping(doc["workspace"], "workspace")
+    check_keys(ws, ("min", "max"), "workspace")
     for k in ("min", "max"):
         if k not in ws:
             raise _fail(f"workspace.{k}", "missing")
-    lo, hi = _vec3(ws["min"], "workspace.min"), _vec3(ws["max"], "workspace.max")
+    lo, hi = as_vec3(ws["min"], "workspace.min"), as_vec3(ws["max"], "workspace.max")
     bad = np.flatnonzero(hi <= lo)
     if bad.size:
         raise _fail("workspace.max", f"must be above workspace.min along {_AXES[int(bad[0])]} "
@@ -670,7 +696,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
             if c <= 0:
                 raise _fail(f"cells[{i}]", f"must be >= 1, got {c}")
     elif "pitch" in doc:
-        p = _number(doc["pitch"], "pitch", positive=True)
+        p = as_number(doc["pitch"], "pitch", positive=True)
         ratio = extent / p
         if not np.all(ratio < 1e12):
             raise GridLimitError(f"pitch {p:g} gives far more than 10^12 cells per axis",
@@ -693,25 +719,25 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     if tool_doc is None:
         tool = Tool("box", pitch / 2)
     else:
-        tool_doc = _mapping(tool_doc, "tool")
-        _check_keys(tool_doc, ("sphere", "box"), "tool")
+        tool_doc = as_mapping(tool_doc, "tool")
+        check_keys(tool_doc, ("sphere", "box"), "tool")
         if len(tool_doc) != 1:
             raise _fail("tool", "needs exactly one of 'sphere' or 'box'")
         if "sphere" in tool_doc:
-            r = _number(tool_doc["sphere"], "tool.sphere", nonnegative=True)
+            r = as_number(tool_doc["sphere"], "tool.sphere", nonnegative=True)
             if 2 * r > extent.min():
                 raise _fail("tool.sphere", f"a sphere of radius {r:g} does not fit in the "
                                            f"workspace (smallest extent {extent.min():g})")
             tool = Tool("sphere", np.array([r]))
         else:
-            h = _vec3(tool_doc["box"], "tool.box", nonnegative=True)
+            h = as_vec3(tool_doc["box"], "tool.box", nonnegative=True)
             if np.any(2 * h > extent):
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    default_margin = DEFAULT_MARGIN_M / UNITS[units] if units else 0.0
-    margin = _number(doc.get("safety_margin", default_margin), "safety_margin",
-                     nonnegative=True)
+    default_margin = DEFAULT_MARGIN_M / UNITS[stated] if stated else 0.0
+    margin = as_number(doc.get("safety_margin", default_margin), "safety_margin",
+                       nonnegative=True)
     grown = tool.size + margin
     if (2 * grown[0] > extent.min()) if tool.kind == "sphere" else bool(np.any(2 * grown > extent)):
         raise _fail("safety_margin", f"the tool grown by the safety margin {margin:g} does not "
@@ -734,13 +760,23 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                  "obstacles": canon}
     if margin > 0:     # absent when 0: scenes without a margin keep their hashes
         canonical["safety_margin"] = margin
-    if units:          # absent when unitless: those scenes keep their hashes
-        canonical["units"] = units
+    robot = None
+    if doc.get("robot") is not None:  # absent without a robot: those scenes keep their hashes
+        from antpath.geometry.robot.spec import parse_robot
+
+        robot = parse_robot(doc["robot"], load_robot=load_robot, load_mesh=load_mesh)
+        canonical["robot"] = robot.canonical
+    # a scene with a robot is in metres (URDF's unit) whether it says so or not (its units
+    # then say nothing the robot does not: not hashed); its default margin is 10 mm only
+    # when the document states its units
+    units = stated or ("m" if robot is not None else "")
+    if stated and robot is None:  # absent when unitless: those scenes keep their hashes
+        canonical["units"] = stated
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
                             .encode()).hexdigest()
     return Scene(workspace_min=lo, workspace_max=hi, cells=cells, tool=tool,
                  connectivity=conn, obstacles=obstacles, content_hash=digest,
-                 safety_margin=margin, units=units)
+                 safety_margin=margin, robot=robot, units=units)
 
 
 def scene_to_doc(scene: Scene) -> dict[str, Any]:
@@ -782,4 +818,8 @@ def scene_to_doc(scene: Scene) -> dict[str, Any]:
         out["safety_margin"] = scene.safety_margin
     if scene.units:
         out["units"] = scene.units
+    if scene.robot is not None:
+        from antpath.geometry.robot.spec import robot_to_doc
+
+        out["robot"] = robot_to_doc(scene.robot)
     return out
