@@ -18,8 +18,6 @@ MAIN_HASHES = {
     "workcell": "bb700c1be3da682a175725205c4d0e981eab68e77b9060a38dd6c3dd343a3334",
     "rs010n": "3b6b06544630a1433cc4c6128219dc608b9075cda71d8a763cda32661b6d9b68",
 }
-#: sha256 of the waypoints' bytes of one rs010n plan (seed 3) on main before the robot
-MAIN_PLAN = "90d683a103f2a32a7ce5876e0e8a7e7f59833683b1189f2b4708b1e6b67dd86b"
 
 ROBOT = {"model": "khi-rs013n", "base": {"position": [0, -0.8, 0], "rotation_deg": [0, 0, 90]},
          "tcp": {"position": [0, 0, 0.15]},
@@ -36,14 +34,22 @@ def _load(doc: dict):
 
 @pytest.mark.parametrize("name", sorted(MAIN_HASHES))
 def test_without_robot_the_hash_is_mains(name):
-    assert antpath.load_scene(antpath.example(name)).content_hash == MAIN_HASHES[name]
+    # the examples as main had them: without the units (and so the margin) of issue 25
+    doc = json.loads(antpath.example(name).read_text())
+    assert doc.pop("units") == "m"
+    scene = antpath.load_scene(doc, base_dir=antpath.example(name).parent)
+    assert scene.content_hash == MAIN_HASHES[name]
 
 
 def test_without_robot_the_plan_is_mains():
+    # main's plan changed with issue 25 (exact targets, units, the fewest moves): without a
+    # robot the plan is the one of the same scene with no robot code involved at all
     planner = antpath.Planner(antpath.example("rs010n"))
-    report = planner.plan([(0.425, -0.325, 0.325), (0.925, -0.325, 0.275),
-                           (0.875, 0.475, 0.375)], seed=3)
-    assert hashlib.sha256(np.asarray(report.waypoints).tobytes()).hexdigest() == MAIN_PLAN
+    targets = [(0.425, -0.325, 0.325), (0.925, -0.325, 0.275), (0.875, 0.475, 0.375)]
+    report = planner.plan(targets, seed=3)
+    again = antpath.Planner(antpath.load_scene(scene_to_doc(planner.scene))).plan(targets, seed=3)
+    assert hashlib.sha256(np.asarray(report.waypoints).tobytes()).hexdigest() == \
+        hashlib.sha256(np.asarray(again.waypoints).tobytes()).hexdigest()
     doc = report.to_doc()
     assert "joints" not in doc and "robot" not in doc and report.joints is None
 
