@@ -50,7 +50,9 @@ def kuka_krl(text: str) -> list[Read]:
     assert text.startswith("DEF ") and text.rstrip().endswith("END")
     assert re.search(rf"^\s*\$VEL\.CP = {NUM}", text, re.M)
     out, cdis = [], None
-    frame = (rf"\{{X ({NUM}), Y ({NUM}), Z ({NUM}), A ({NUM}), B ({NUM}), C ({NUM})\}}")
+    # a POS, or an E6POS with Status and Turn (a robot plan)
+    frame = (rf"\{{X ({NUM}), Y ({NUM}), Z ({NUM}), A ({NUM}), B ({NUM}), C ({NUM})"
+             r"(?:, S 'B[01]{3}', T 'B[01]{6}')?\}")
     for line in text.splitlines():
         line = line.split(";")[0].strip()
         m = re.fullmatch(rf"\$APO\.CDIS = ({NUM})", line)
@@ -78,7 +80,7 @@ def abb_rapid(text: str) -> list[Read]:
     assert text.startswith("MODULE ") and text.rstrip().endswith("ENDMODULE")
     out = []
     target = (rf"\[\[({NUM}),({NUM}),({NUM})\],\[({NUM}),({NUM}),({NUM}),({NUM})\],"
-              rf"\[0,0,0,0\],\[9E9,9E9,9E9,9E9,9E9,9E9\]\]")
+              rf"\[-?\d+,-?\d+,-?\d+,\d+\],\[9E9,9E9,9E9,9E9,9E9,9E9\]\]")
     for line in text.splitlines():
         line = line.split("!")[0].strip()
         # the speed: a speeddata name, or a literal one (a move timed by the plan)
@@ -140,3 +142,70 @@ def read(fmt: str, texts: list[str]) -> list[Read]:
     assert len(texts) == 1
     return {"kawasaki-as": kawasaki_as, "kuka-krl": kuka_krl, "abb-rapid": abb_rapid,
             "urscript": urscript}[fmt](texts[0])
+
+
+# ----------------------------------------------------------------------------- the arm's branch
+
+
+@dataclass
+class Branch:
+    """What a program says about the arm's configuration at one move."""
+
+    flags: tuple[bool, bool, bool] | None   # front, up, flip (None: not stated)
+    joints: np.ndarray | None               # degrees (a joint target), else None
+    turns: dict[int, int]                   # per axis (0-based) a turn/quadrant/sign word
+
+
+def read_branches(fmt: str, texts: list[str]) -> list[Branch]:
+    """Every move's stated branch, decoding each vendor's words back to antpath's flags."""
+    text = "\n".join(texts)
+    out: list[Branch] = []
+    if fmt == "kawasaki-as":
+        for line in text.splitlines():
+            line = line.split(";")[0].strip()
+            m = re.fullmatch(r"JMOVE #\[([^\]]*)\]", line)
+            if m:
+                out.append(Branch(None, np.array([float(v) for v in m.group(1).split(",")]), {}))
+            elif line.startswith("LMOVE "):
+                out.append(Branch(None, None, {}))
+    elif fmt == "urscript":
+        for line in text.splitlines():
+            m = re.match(r"\s*movej\(\[([^\]]*)\]", line)
+            if m:
+                q = np.degrees([float(v) for v in m.group(1).split(",")])
+                out.append(Branch(None, q, {}))
+            elif re.match(r"\s*movel\(", line):
+                out.append(Branch(None, None, {}))
+    elif fmt == "kuka-krl":
+        for line in text.splitlines():
+            line = line.split(";")[0].strip()
+            m = re.search(r"S 'B([01]{3})', T 'B([01]{6})'", line)
+            if m and re.match(r"(LIN|PTP) ", line):
+                s, t = int(m.group(1), 2), int(m.group(2), 2)
+                out.append(Branch((not s & 1, not s & 2, bool(s & 4)), None,
+                                  {k: -1 if t >> k & 1 else 1 for k in range(6)}))
+            elif re.match(r"PTP \{A1 ", line):
+                q = [float(v) for v in re.findall(rf"A\d ({NUM})", line)]
+                out.append(Branch(None, np.array(q), {}))
+    elif fmt == "abb-rapid":
+        for line in text.splitlines():
+            line = line.split("!")[0].strip()
+            m = re.search(r"\],\[(-?\d+),(-?\d+),(-?\d+),(\d+)\],\[9E9", line)
+            if m and re.match(r"Move[LJ] ", line):
+                c1, c4, c6, cx = (int(g) for g in m.groups())
+                out.append(Branch((not cx & 4, not cx & 2, bool(cx & 1)), None,
+                                  {0: c1, 3: c4, 5: c6}))
+            elif line.startswith("MoveAbsJ "):
+                q = [float(v) for v in re.search(r"\[\[([^\]]*)\]", line).group(1).split(",")]
+                out.append(Branch(None, np.array(q), {}))
+    elif fmt == "fanuc-tp":
+        for body in re.findall(r"P\[\d+\]\{(.*?)\};", text, re.S):
+            m = re.search(r"CONFIG : '([FN]) ([UD]) ([TB]), (-?\d+), (-?\d+), (-?\d+)'", body)
+            if m:
+                f, u, t, t1, t4, t6 = m.groups()
+                out.append(Branch((t == "T", u == "U", f == "F"), None,
+                                  {0: int(t1), 3: int(t4), 5: int(t6)}))
+            else:
+                q = [float(v) for v in re.findall(rf"J\d = +({NUM}) deg", body)]
+                out.append(Branch(None, np.array(q), {}))
+    return out

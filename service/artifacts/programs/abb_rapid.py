@@ -18,6 +18,7 @@ from antpath.service.artifacts.programs.common import (
     chunks,
     fmt,
     header_lines,
+    rapid_confdata,
     sanitise,
 )
 
@@ -56,9 +57,12 @@ def zone(blend: float) -> tuple[str, float]:
 
 def robtarget(motion: Motion, move: Move) -> str:
     x, y, z = move.position
-    q = motion.quaternion_wxyz
+    q = motion.quaternion_at(move)
+    conf = "0,0,0,0"
+    if move.config is not None and move.joints is not None:
+        conf = ",".join(str(c) for c in rapid_confdata(move.joints, move.config))
     return (f"[[{fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)}],[{','.join(fmt(v, 8) for v in q)}],"
-            f"[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]")
+            f"[{conf}],[9E9,9E9,9E9,9E9,9E9,9E9]]")
 
 
 def _move_lines(motion: Motion, idx: range, speed: str) -> list[str]:
@@ -70,6 +74,11 @@ def _move_lines(motion: Motion, idx: range, speed: str) -> list[str]:
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "MoveJ" if m.kind == "joint" else "MoveL"
         own = speed if m.speed is None else f"[{fmt(m.speed, 1)},500,5000,1000]"
+        if m.joints is not None and m.kind == "joint" and i > 0:  # a planned joint motion
+            out.append(f"    MoveAbsJ [[{','.join(fmt(v, 4) for v in m.joints)}],"
+                       f"[9E9,9E9,9E9,9E9,9E9,9E9]]\\NoEOffs, {own}, {zname}, tool0;"
+                       f" ! {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
+            continue
         out.append(f"    {verb} {robtarget(motion, m)}, {own}, {zname}, tool0 \\WObj:=wobj0;"
                    f" ! {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
     return out
@@ -92,7 +101,9 @@ def render(motion: Motion) -> list[ProgramFile]:
     if motion.home is not None:
         home = ("    MoveAbsJ [[" + ",".join(fmt(v, 4) for v in motion.home)
                 + "],[9E9,9E9,9E9,9E9,9E9,9E9]]\\NoEOffs, " + speed + ", fine, tool0; ! home")
-    lines += ["", f"  PROC {name}()", "    ConfL \\Off;"]
+    # a robot plan's robtargets carry the planned branch (confdata): the controller keeps it
+    confs = ["    ConfJ \\On;", "    ConfL \\On;"] if motion.robot else ["    ConfL \\Off;"]
+    lines += ["", f"  PROC {name}()", *confs]
     if home:
         lines.append(home)
     if len(pages) == 1:

@@ -144,6 +144,11 @@ class Move:
     #: mm/s of the move arriving here when the plan's timing sets one (at most the user's
     #: speed); None: the program's speed
     speed: float | None = None
+    #: a robot plan: the tool's orientation here in the robot's frame (the spin turns it
+    #: about the tool's z), the arm's joints (degrees) and its branch flags (front, up, flip)
+    rotation: Rotation | None = field(default=None, compare=False)
+    joints: tuple[float, ...] | None = None
+    config: tuple[bool, bool, bool] | None = None
 
 
 @dataclass(frozen=True)
@@ -161,14 +166,31 @@ class Motion:
     #: how the units were known: "scene" (the plan says), "option" (the user), "assumed"
     units_from: str = "scene"
 
+    def rotation_at(self, move: Move) -> Rotation:
+        """The tool's orientation at ``move`` (its own with a robot's spin, else the plan's)."""
+        return self.rotation if move.rotation is None else move.rotation
+
+    def quaternion_at(self, move: Move) -> tuple[float, float, float, float]:
+        """The orientation at ``move`` as a unit quaternion ``(w, x, y, z)``, ``w >= 0``."""
+        return _wxyz(self.rotation_at(move))
+
+    @property
+    def robot(self) -> bool:
+        """Whether the plan is an arm's: every move has its joints and branch."""
+        return bool(self.moves) and all(m.joints is not None for m in self.moves)
+
     @property
     def quaternion_wxyz(self) -> tuple[float, float, float, float]:
         """The orientation as a unit quaternion ``(w, x, y, z)`` with ``w >= 0``."""
-        x, y, z, w = self.rotation.as_quat()
-        q = np.array([w, x, y, z])
-        if q[0] < 0 or (q[0] == 0 and next(v for v in q if v != 0) < 0):
-            q = -q
-        return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+        return _wxyz(self.rotation)
+
+
+def _wxyz(rotation: Rotation) -> tuple[float, float, float, float]:
+    x, y, z, w = rotation.as_quat()
+    q = np.array([w, x, y, z])
+    if q[0] < 0 or (q[0] == 0 and next(v for v in q if v != 0) < 0):
+        q = -q
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
 
 @dataclass(frozen=True)
@@ -321,6 +343,34 @@ def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets:
     return out
 
 
+def robot_block(result: Mapping[str, Any], n: int) -> dict[str, Any] | None:
+    """A robot plan's arm block ready for the programs (None without a usable one).
+
+    ``base``: ``(t (3,), R)`` the robot's base in the scene; ``joints``: per vertex the
+    joints in degrees; ``config``: per vertex ``(front, up, flip)``; ``motions``: per
+    segment ``"linear"`` or ``"joint"``; ``spins``: per vertex the turn about the tool's z.
+    """
+    robot, joints = result.get("robot"), result.get("joints")
+    conf, motions = result.get("configuration"), result.get("motions")
+    if not (isinstance(robot, Mapping) and isinstance(joints, list) and len(joints) == n
+            and isinstance(conf, list) and len(conf) == n and isinstance(motions, list)
+            and len(motions) == max(n - 1, 0)):
+        return None
+    from scipy.spatial.transform import Rotation
+
+    base = np.asarray(robot.get("base", np.eye(4)), np.float64).reshape(4, 4)
+    q = np.degrees(np.asarray(joints, np.float64).reshape(n, -1))
+    spin = result.get("spin_deg")
+    spins = np.asarray(spin if isinstance(spin, list) and len(spin) == n else [0.0] * n,
+                       np.float64)
+    return {"base": (base[:3, 3], Rotation.from_matrix(base[:3, :3])),
+            "joints": [tuple(float(v) for v in row) for row in q],
+            "config": [(bool(c.get("shoulder")), bool(c.get("elbow")), bool(c.get("wrist")))
+                       for c in conf],
+            "motions": [str(m) for m in motions],
+            "spins": [Rotation.from_euler("z", float(s), degrees=True) for s in spins]}
+
+
 def plan_units(result: Mapping[str, Any], options: ProgramOptions) -> tuple[str, str]:
     """The plan's length unit and how it is known (``"scene"``, ``"option"``, ``"assumed"``).
 
@@ -385,7 +435,12 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
     if isinstance(raw, list) and len(raw) == n:
         clearance = np.array([np.nan if c is None else float(c) for c in raw]) * per
     tool = rotation_xyz(options.orientation)
-    if options.base is not None:
+    arm = robot_block(result, n)
+    if options.base is None and arm is not None:  # the plan's own robot base
+        base_t, base_r = arm["base"]
+        local = base_r.inv().apply(scene - base_t)
+        rotation = base_r.inv() * tool
+    elif options.base is not None:
         b = np.asarray(options.base, np.float64)
         base_rot = rotation_xyz(b[3:].tolist())
         local = base_rot.inv().apply(scene - b[:3])
@@ -401,15 +456,70 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
     moves = []
     for i in range(n):
         kind = "joint" if i == 0 and options.approach == "joint" else "linear"
+        extra: dict[str, Any] = {}
+        if arm is not None:
+            # into the planned branch by a joint move first; then the plan's own motions
+            kind = "joint" if i == 0 or arm["motions"][i - 1] == "joint" else "linear"
+            extra = {"rotation": rotation * arm["spins"][i], "joints": arm["joints"][i],
+                     "config": arm["config"][i]}
         moves.append(Move(position=(float(mm[i, 0]), float(mm[i, 1]), float(mm[i, 2])),
                           blend=float(blends[i]),
                           clearance=None if clearance is None or not np.isfinite(clearance[i])
                           else float(clearance[i]),
-                          target=bool(targets[i]), kind=kind, speed=speeds[i]))
+                          target=bool(targets[i]), kind=kind, speed=speeds[i], **extra))
     return Motion(name=options.name, moves=tuple(moves), rotation=rotation,
                   speed=float(options.speed), requested_blend=float(options.blend),
                   home=None if options.home is None else tuple(float(v) for v in options.home),
                   source=source, units=units, units_from=units_from)
+
+
+# ----------------------------------------------------------------------------- configuration
+# The arm's branch flags (docs/robot.md: front, up, flip) and joints written in each vendor's
+# configuration words. The mapping follows antpath's flag definitions: front = the wrist
+# centre in front of axis 1, up = the elbow up, flip = sin(q5) < 0; the joint angles are the
+# URDF's (the built-in KHI models: the controllers' own axis directions).
+
+
+def kuka_status(config: tuple[bool, bool, bool]) -> int:
+    """KRL ``S``: bit 0 the wrist centre behind axis 1 (overhead), bit 1 the elbow down,
+    bit 2 the wrist flipped (A5 negative)."""
+    front, up, flip = config
+    return (0 if front else 1) | (0 if up else 2) | (4 if flip else 0)
+
+
+def kuka_turn(joints_deg: Sequence[float]) -> int:
+    """KRL ``T``: bit k set when axis k+1 is negative."""
+    return sum(1 << k for k, q in enumerate(joints_deg) if q < 0)
+
+
+def quadrant(q_deg: float) -> int:
+    """RAPID's quadrant of an axis: ``floor(q / 90)``."""
+    return math.floor(q_deg / 90.0)
+
+
+def rapid_confdata(joints_deg: Sequence[float],
+                   config: tuple[bool, bool, bool]) -> tuple[int, int, int, int]:
+    """RAPID ``[cf1, cf4, cf6, cfx]``: the quadrants of axes 1, 4, 6 and ``cfx`` = 4 (the
+    wrist centre behind axis 1) + 2 (behind the lower arm: elbow down) + 1 (axis 5
+    negative)."""
+    front, up, flip = config
+    cfx = (0 if front else 4) + (0 if up else 2) + (1 if flip else 0)
+    return (quadrant(joints_deg[0]), quadrant(joints_deg[3]), quadrant(joints_deg[5]), cfx)
+
+
+def turn(q_deg: float) -> int:
+    """Fanuc's turn number of an axis: 0 within [-180, 180), +-1 a turn beyond."""
+    return math.floor((q_deg + 180.0) / 360.0)
+
+
+def fanuc_config(joints_deg: Sequence[float] | None,
+                 config: tuple[bool, bool, bool] | None) -> str:
+    """Fanuc ``CONFIG``: ``'F|N U|D T|B, t1, t4, t6'`` (``'N U T, 0, 0, 0'`` without a robot)."""
+    if joints_deg is None or config is None:
+        return "N U T, 0, 0, 0"
+    front, up, flip = config
+    return (f"{'F' if flip else 'N'} {'U' if up else 'D'} {'T' if front else 'B'}, "
+            f"{turn(joints_deg[0])}, {turn(joints_deg[3])}, {turn(joints_deg[5])}")
 
 
 # ----------------------------------------------------------------------------- names

@@ -25,6 +25,7 @@ from antpath.service.artifacts.programs.common import (
     ProgramFile,
     chunks,
     euler,
+    fanuc_config,
     fmt,
     sanitise,
 )
@@ -65,9 +66,10 @@ def termination(move: Move, speed: float) -> tuple[str, float]:
 
 
 def position(motion: Motion, move: Move, number: int) -> str:
-    w, p, r = euler(motion.rotation, "xyz")
+    w, p, r = euler(motion.rotation_at(move), "xyz")
     x, y, z = move.position
-    return (f"P[{number}]{{\n   GP1:\n\tUF : 0, UT : 1,\t\tCONFIG : 'N U T, 0, 0, 0',\n"
+    config = fanuc_config(move.joints, move.config)
+    return (f"P[{number}]{{\n   GP1:\n\tUF : 0, UT : 1,\t\tCONFIG : '{config}',\n"
             f"\tX = {fmt(x, 3):>10}  mm,\tY = {fmt(y, 3):>10}  mm,\tZ = {fmt(z, 3):>10}  mm,\n"
             f"\tW = {fmt(w, 4):>10} deg,\tP = {fmt(p, 4):>10} deg,\tR = {fmt(r, 4):>10} deg\n"
             "};\n")
@@ -101,7 +103,11 @@ def _page(motion: Motion, name: str, idx: range, *, first: bool, last: bool,
         else:
             own = speed if m.speed is None else max(1, math.floor(m.speed + 1e-9))
             mn.append(f"L P[{n}] {own}mm/sec {term}")
-        pos.append(position(motion, m, n))
+        # a robot plan's joint motions (not the first: its pose carries the CONFIG) go to
+        # their joints
+        planned = m.joints is not None and m.kind == "joint" and i > 0
+        pos.append(joints(m.joints, n) if planned and m.joints is not None
+                   else position(motion, m, n))
     if home is not None and last:
         n += 1
         mn.append(f"J P[{n}] 10% FINE")

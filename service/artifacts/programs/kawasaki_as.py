@@ -42,7 +42,7 @@ def program_name(name: str, pages: int = 1) -> str:
 
 
 def trans(motion: Motion, move: Move) -> str:
-    o, a, t = euler(motion.rotation, "ZYZ")
+    o, a, t = euler(motion.rotation_at(move), "ZYZ")
     x, y, z = move.position
     return (f"TRANS({fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)},{fmt(o, 4)},{fmt(a, 4)},"
             f"{fmt(t, 4)})")
@@ -67,8 +67,11 @@ def _move_lines(motion: Motion, idx: range) -> list[str]:
         out.append(f"  {acc}")
         if m.speed is not None and m.speed != motion.speed:  # SPEED without ALWAYS: this move
             out.append(f"  SPEED {fmt(m.speed, 1)} MM/S")
-        out.append(f"  {verb} {trans(motion, m)} ; {i + 1} {what}, blend {fmt(used, 1)} mm"
-                   f"{clear}")
+        # a robot plan's joint moves go to the planned joints (the precision point #[...]:
+        # the first one puts the arm on the planned branch; LMOVEs keep it)
+        where = (f"#[{','.join(fmt(v, 4) for v in m.joints)}]"
+                 if m.kind == "joint" and m.joints is not None else trans(motion, m))
+        out.append(f"  {verb} {where} ; {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
     return out
 
 

@@ -19,6 +19,8 @@ from antpath.service.artifacts.programs.common import (
     floor_to,
     fmt,
     header_lines,
+    kuka_status,
+    kuka_turn,
     sanitise,
 )
 
@@ -42,10 +44,19 @@ def program_name(name: str, pages: int = 1) -> str:
 
 
 def frame(motion: Motion, move: Move) -> str:
-    a, b, c = euler(motion.rotation, "ZYX")
+    """A POS, or an E6POS with Status and Turn for a robot plan's vertex."""
+    a, b, c = euler(motion.rotation_at(move), "ZYX")
     x, y, z = move.position
+    st = ""
+    if move.config is not None and move.joints is not None:
+        st = (f", S 'B{kuka_status(move.config):03b}', T 'B{kuka_turn(move.joints):06b}'")
     return (f"{{X {fmt(x, 3)}, Y {fmt(y, 3)}, Z {fmt(z, 3)}, A {fmt(a, 4)}, B {fmt(b, 4)}, "
-            f"C {fmt(c, 4)}}}")
+            f"C {fmt(c, 4)}{st}}}")
+
+
+def axes(values: tuple[float, ...]) -> str:
+    """An E6AXIS of joint angles (degrees)."""
+    return "{" + ", ".join(f"A{k + 1} {fmt(v, 4)}" for k, v in enumerate(values)) + "}"
 
 
 def _move_lines(motion: Motion, idx: range) -> list[str]:
@@ -61,12 +72,18 @@ def _move_lines(motion: Motion, idx: range) -> list[str]:
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "PTP" if m.kind == "joint" else "LIN"
+        # a robot plan: the first move a PTP to the E6POS with its Status and Turn (the
+        # planned branch), the plan's joint motions PTPs to their joints
+        where = frame(motion, m)
+        if m.joints is not None and (i == 0 or m.kind == "joint"):
+            verb = "PTP"
+            where = frame(motion, m) if i == 0 else axes(m.joints)
         if d > 0:
             out.append(f"  $APO.CDIS = {fmt(d, 2)}")
-            out.append(f"  {verb} {frame(motion, m)} C_DIS ; {i + 1} {what}, blend "
+            out.append(f"  {verb} {where} C_DIS ; {i + 1} {what}, blend "
                        f"{fmt(d, 2)} mm{clear}")
         else:
-            out.append(f"  {verb} {frame(motion, m)} ; {i + 1} {what}, blend 0.00 mm{clear}")
+            out.append(f"  {verb} {where} ; {i + 1} {what}, blend 0.00 mm{clear}")
     return out
 
 
@@ -76,8 +93,7 @@ def render(motion: Motion) -> list[ProgramFile]:
     name = program_name(motion.name, len(pages))
     home = None
     if motion.home is not None:
-        home = ("  PTP {" + ", ".join(f"A{k + 1} {fmt(v, 4)}" for k, v in enumerate(motion.home))
-                + "} ; home")
+        home = f"  PTP {axes(motion.home)} ; home"
     lines = [f"DEF {name}( )", "  EXT BAS (BAS_COMMAND :IN, REAL :IN)"]
     lines += [f"  ; {h}" for h in header_lines(
         motion, written=[floor_to(m.blend, 0.01) for m in motion.moves])]

@@ -38,7 +38,7 @@ def program_name(name: str, pages: int = 1) -> str:
 
 
 def pose(motion: Motion, move: Move) -> str:
-    rv = motion.rotation.as_rotvec()
+    rv = motion.rotation_at(move).as_rotvec()
     x, y, z = (v / 1000.0 for v in move.position)
     return "p[" + ", ".join(fmt(v, 7) for v in (x, y, z, *rv)) + "]"
 
@@ -59,7 +59,10 @@ def render(motion: Motion) -> list[ProgramFile]:
         r = floor_to(m.blend, 0.01) / 1000.0
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
-        if m.kind == "joint":
+        if m.kind == "joint" and m.joints is not None:  # the planned joints (radians)
+            q = "[" + ", ".join(fmt(math.radians(j), 7) for j in m.joints) + "]"
+            call = f"movej({q}, a={JOINT_ACCEL}, v={JOINT_SPEED}, r={fmt(r, 5)})"
+        elif m.kind == "joint":
             call = f"movej({pose(motion, m)}, a={JOINT_ACCEL}, v={JOINT_SPEED}, r={fmt(r, 5)})"
         else:
             own = v if m.speed is None else fmt(m.speed / 1000.0, 4)
