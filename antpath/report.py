@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from antpath.geometry.robot.spec import RobotSpec
 
 __all__ = ["ConfigurationDoc", "LegDoc", "PlanDoc", "PlanReport", "RobotChecksDoc",
-           "RobotDoc", "TimingDoc"]
+           "RobotDoc", "TimingDoc", "TrajectoryDoc"]
 
 LegDoc = TypedDict("LegDoc", {
     "from": int, "to": int, "length": float, "grid_length": float, "optimum": float,
@@ -68,6 +68,15 @@ class TimingDoc(TypedDict):
     """Seconds of each segment of ``waypoints``."""
     stops: list[int]
     """0-based vertices where the motion stops: every vertex that is not blended."""
+
+
+class TrajectoryDoc(TypedDict):
+    """The timed joint motion sampled every ``--trajectory`` seconds."""
+
+    t: list[float]
+    """Seconds from the start."""
+    joints: list[list[float]]
+    """(T, 6) radians at each ``t``."""
 
 
 class RobotDoc(TypedDict):
@@ -169,7 +178,10 @@ class PlanDoc(TypedDict):
     request's ``move_tolerance``); absent without the taut stage."""
     timing: NotRequired[TimingDoc]
     """With ``tool_speed`` and ``tool_acceleration``: the cycle time, each segment's time and
-    the stops (docs/programs.md, Timing)."""
+    the stops (docs/programs.md, Timing); with a robot, toppra's time-optimal timing of the
+    arm's joint path under its joint limits (docs/robot.md)."""
+    trajectory: NotRequired[TrajectoryDoc]
+    """A robot plan with ``trajectory`` DT: the timed joint motion every DT seconds."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
     robot: NotRequired[RobotDoc]
@@ -215,7 +227,10 @@ class PlanReport:
     units : str
         The scene's length unit (``"m"``, ``"mm"``; ``""``: unitless).
     timing : Timing or None
-        The tool's timed motion (``tool_speed``/``tool_acceleration`` requests).
+        The tool's timed motion (``tool_speed``/``tool_acceleration`` requests; with a robot,
+        toppra's).
+    trajectory : (t (T,), joints (T, 6)) or None
+        A robot plan's timed joint motion every ``request.trajectory`` seconds.
     robot : RobotSpec or None
         The scene's arm, when it has one.
     arm : ArmPath or None
@@ -232,6 +247,7 @@ class PlanReport:
     seconds: float
     units: str = ""
     timing: Any = None
+    trajectory: Any = None
     robot: RobotSpec | None = None
     arm: ArmPath | None = None
     robot_checks: dict[str, Any] | None = None
@@ -325,6 +341,10 @@ class PlanReport:
                                        if result.taut_length > 0 else 0.0)
         if self.timing is not None:
             doc["timing"] = self.timing.to_doc()
+        if self.trajectory is not None:
+            t, q = self.trajectory
+            doc["trajectory"] = {"t": [float(x) for x in t],
+                                 "joints": np.asarray(q, np.float64).tolist()}
         if result.tsp_history is not None:
             doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
         if result.optimal_order_length is not None:

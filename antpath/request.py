@@ -92,6 +92,9 @@ class PlanRequest:
     tool_acceleration: float | None = field(default=None, metadata=_meta(
         "run", "the tool's acceleration limit, scene units per second squared (> 0)",
         cli="--tool-acceleration"))
+    trajectory: float | None = field(default=None, metadata=_meta(
+        "run", "a robot plan: sample the timed joint motion every this many seconds (> 0) "
+        "into the result's trajectory", cli="--trajectory"))
 
     @classmethod
     def from_options(cls, waypoints: Any = None, **options: Any) -> PlanRequest:

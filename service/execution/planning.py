@@ -128,7 +128,7 @@ def with_units(checked: ValidatedPlan, units: str) -> ValidatedPlan:
 
 def check_timing(request: PlanRequest) -> None:
     """``tool_speed`` and ``tool_acceleration``: both or neither, each finite and ``> 0``."""
-    for name in ("tool_speed", "tool_acceleration", "move_tolerance"):
+    for name in ("tool_speed", "tool_acceleration", "move_tolerance", "trajectory"):
         value = getattr(request, name)
         if value is not None and not (isinstance(value, int | float)
                                       and not isinstance(value, bool)
@@ -212,6 +212,9 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
         raise ValueError("plan_report needs a seeded request")
     checked = with_units(validate_request(grid, request) if checked is None else checked,
                          scene.units)
+    if request.trajectory is not None and scene.robot is None:
+        raise ACOError("a trajectory needs a robot (the scene's robot entry)",
+                       field="trajectory")
     if record is None:
         return _plan(scene, grid, request, checked, world, observer)
     from antpath.service.artifacts.recording import PlanRecorder
@@ -249,14 +252,56 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         result, cert, arm_path, robot_checks = follow_or_replan(
             arm, scene, grid, world, checked, result, cert, seed=request.seed,
             field="points" if request.points is not None else "waypoints")
-    timing = None
-    if request.tool_speed is not None and request.tool_acceleration is not None:
+    timing = trajectory = None
+    if arm_path is not None and scene.robot is not None:  # toppra on the arm's joint path
+        timing, trajectory = arm_timing(result, cert, scene, arm_path, request)
+    elif request.tool_speed is not None and request.tool_acceleration is not None:
         timing = plan_timing(result, cert, scene, speed=request.tool_speed,
                              acceleration=request.tool_acceleration)
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
                       scene_hash=scene.content_hash, seconds=time.perf_counter() - t0,
-                      units=scene.units, timing=timing, robot=scene.robot, arm=arm_path,
+                      units=scene.units, timing=timing, trajectory=trajectory,
+                      robot=scene.robot, arm=arm_path,
                       robot_checks=robot_checks)
+
+
+#: Most samples of a trajectory (``--trajectory DT``).
+MAX_TRAJECTORY_SAMPLES = 1_000_000
+
+
+def arm_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, arm_path: object,
+               request: PlanRequest) -> tuple[Timing | None, tuple[np.ndarray, np.ndarray] | None]:
+    """The arm's time-optimal timing (:mod:`.robot_timing`) and, when asked, its trajectory.
+
+    Limits: the model's joint velocities and accelerations (KHI's ``joint_limits.yaml``), the
+    TCP speed capped by ``robot.tcp_speed`` (or the request's ``tool_speed``). No timing
+    when the model has no limits.
+    """
+    from antpath.geometry.robot.kinematics import Kinematics
+    from antpath.service.execution.robot_timing import joint_path, time_optimal
+
+    spec = scene.robot
+    assert spec is not None
+    model = spec.robot_model
+    vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
+    if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
+        return None, None
+    kin = Kinematics(model, tcp=spec.tcp)
+    flags = [tuple(bool(v) for v in f) for f in np.asarray(arm_path.flags)]  # type: ignore[attr-defined]
+    path = joint_path(kin, np.asarray(arm_path.joints), flags,  # type: ignore[attr-defined,arg-type]
+                      [str(m) for m in arm_path.motions])  # type: ignore[attr-defined]
+    go = blended(result.waypoints, np.asarray(cert.waypoint_clearance, np.float64),
+                 leg_ends(result), margin=float(scene.safety_margin), minimum=1e-3)
+    cap = spec.tcp_speed if spec.tcp_speed is not None else request.tool_speed
+    timed = time_optimal(path, ~go, velocity=vel, acceleration=acc, tcp_speed=cap)
+    if request.trajectory is None:
+        return timed.timing, None
+    samples = timed.timing.cycle_time_s / request.trajectory + 1
+    if samples > MAX_TRAJECTORY_SAMPLES:
+        raise ACOError(f"a trajectory every {request.trajectory:g} s over the cycle of "
+                       f"{timed.timing.cycle_time_s:.3f} s is {samples:,.0f} samples; the limit "
+                       f"is {MAX_TRAJECTORY_SAMPLES:,}", field="trajectory")
+    return timed.timing, timed.sample(request.trajectory)
 
 
 def leg_ends(result: aco.PlanResult) -> np.ndarray:
