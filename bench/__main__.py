@@ -117,6 +117,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "startup": _lazy("bench_startup"),
     "robot": _lazy("bench_robot"),
     "moves": _lazy("bench_moves"),
+    "cycle": _lazy("bench_cycle"),
     "robot_plan": _lazy("bench_robot", part="plan"),
 }
 

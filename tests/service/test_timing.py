@@ -110,7 +110,8 @@ def test_bad_timing_input_names_the_field(options: dict, field: str) -> None:
     assert e.value.field == field and "\n" not in str(e.value)
 
 
-@pytest.mark.parametrize("flag", ["--tool-speed", "--tool-acceleration", "--move-tolerance"])
+@pytest.mark.parametrize("flag", ["--tool-speed", "--tool-acceleration", "--move-tolerance",
+                                  "--trajectory"])
 def test_cli_bad_numbers_are_one_line(flag: str, capsys: pytest.CaptureFixture[str]) -> None:
     wp = ";".join(",".join(str(c) for c in t) for t in TARGETS)
     for value in ("0", "-1", "nan", "fast"):
