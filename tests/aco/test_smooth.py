@@ -72,9 +72,12 @@ def test_taut_segments_were_all_judged_free_and_beat_the_shortcut(like):
             assert np.array_equal(grid.points[i], a) and np.array_equal(grid.points[j], b)
             assert j in graph.nbr[i]
         assert leg.length <= ref.length + 1e-9
-        assert leg.taut_gain == pytest.approx(ref.length - leg.length, abs=1e-9)
+        # the taut stage's gain; the fewest moves then spend at most their tolerance of it
+        taut = ref.length - leg.taut_gain
+        assert taut - 1e-9 <= leg.length <= taut * 1.005 + 1e-9
         assert leg.grid_length == ref.grid_length
     assert r.length < sc.length - 1.0  # off the lattice's directions
+    assert r.taut_length is not None and r.length <= r.taut_length * 1.005 + 1e-9
     assert np.array_equal(r.waypoints[0], grid.points[wps[0]])
     assert r.length == pytest.approx(float(np.linalg.norm(np.diff(r.waypoints, axis=0),
                                                           axis=1).sum()))
