@@ -430,6 +430,10 @@ def check_refused_target(exc: WaypointError, doc: dict[str, Any],
     centre = np.asarray(grid.points)[int(grid.locate(exact[None])[0])]
     bad, best = Oracle(doc, files).check(np.array([exact, centre]))
     margin = float(doc.get("safety_margin", 0.0))
+    # the planner tests the tool grown by the margin: a box's half-extents each grown by it,
+    # whose corners lie sqrt(3) margins from the box (a sphere's: exactly the margin)
+    if "sphere" not in (doc.get("tool") or {}):
+        margin *= math.sqrt(3.0)
     assert bad or best <= margin + 1e-6 * (1 + best), f"{exc}: the oracle finds it free"
 
 
