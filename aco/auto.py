@@ -9,6 +9,7 @@ bounded by :data:`PAPER_AUTO_MAX_WALKS`.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -69,9 +70,14 @@ def _check_reachable(D: NDArray[np.float64], idx: NDArray[np.int64]) -> None:
 def auto_order(graph: MoveGraph, legs: Legs, idx: NDArray[np.int64], p: Params,
                rng: np.random.Generator, observer: PlanObserver | None, end: str,
                closed: bool, options: OrderOptions, stage_seconds: dict[str, float],
-               notes: list[str]) -> tuple[list[int], NDArray[np.float64],
-                                          NDArray[np.float64], OrderResult]:
-    """Auto mode on the exact leg matrix: matrix, order, then only the tour's legs."""
+               notes: list[str], cost: Callable[[NDArray[np.float64]], NDArray[np.float64]]
+               | None = None) -> tuple[list[int], NDArray[np.float64],
+                                       NDArray[np.float64], OrderResult]:
+    """Auto mode on the exact leg matrix: matrix, order, then only the tour's legs.
+
+    ``cost`` turns the (K, K) leg lengths into what the order minimises (the service's
+    estimated travel times for ``objective="time"``); default: the lengths.
+    """
     t0 = legs.t0
     t = time.perf_counter()
 
@@ -83,7 +89,8 @@ def auto_order(graph: MoveGraph, legs: Legs, idx: NDArray[np.int64], p: Params,
     _check_reachable(D, idx)
     stage_seconds["matrix"] = time.perf_counter() - t
     t = time.perf_counter()
-    ref = _reference(D, rng, end, closed, options, observer, t0)
+    ref = _reference(D if cost is None else np.asarray(cost(D), np.float64), rng, end, closed,
+                     options, observer, t0)
     stage_seconds["order"] = time.perf_counter() - t
     notes.append(f"order: {'Held-Karp (exact)' if ref.exact else 'ant colony system'}, "
                  f"{ref.colonies} colonies, stopped by {ref.stop}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -268,7 +269,9 @@ def plan(grid: Grid, waypoints: NDArray[Any], *, mode: str = "manual", end: str 
 
 def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None = None,
           rng: np.random.Generator, observer: PlanObserver | None = None,
-          order_options: OrderOptions | None = None) -> PlanResult:
+          order_options: OrderOptions | None = None,
+          order_cost: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+          ) -> PlanResult:
     """Solve a plan checked by :func:`aco.problem.validate` (nothing is checked again).
 
     Parameters
@@ -284,6 +287,9 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
         Receives the plan's events (see :func:`plan`).
     order_options : OrderOptions, optional
         Limits of the order solver in auto mode (default :data:`PLAN_ORDER`).
+    order_cost : callable, optional
+        Auto mode (not the paper preset): ``(K, K)`` leg lengths -> what the order
+        minimises (estimated travel times); default: the lengths.
 
     Returns
     -------
@@ -324,7 +330,8 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
         opt_order, opt_len, opt_exact = ref.order, ref.length, ref.exact
     else:
         order, tsp_history, dtsp, ref = auto_order(graph, legs, idx, p, rng, observer, end,
-                                              closed, order_options, stage_seconds, notes)
+                                              closed, order_options, stage_seconds, notes,
+                                              cost=order_cost)
         opt_order, opt_len, opt_exact = ref.order, ref.length, ref.exact
 
     smoothing_used = method if do_smooth else "none"

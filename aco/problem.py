@@ -27,13 +27,15 @@ from antpath.aco.params import SMOOTH_DEFAULT, Params, check_smoothing, preset_p
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
 
-__all__ = ["ENDS", "MODES", "PRESET_NAMES", "SMOOTHING_NAMES", "End", "Mode", "Preset",
+__all__ = ["ENDS", "MODES", "PRESET_NAMES", "SMOOTHING_NAMES", "End", "Mode", "Objective", "Preset",
            "Problem", "Settings", "Smoothing", "ValidatedPlan", "validate"]
 
 Mode = Literal["manual", "auto"]
 End = Literal["free", "fixed"]
 Preset = Literal["paper", "default", "exact"]
 Smoothing = Literal["taut", "shortcut"]
+#: What auto mode's order minimises: the path length, or (with a robot) the travel time.
+Objective = Literal["length", "time"]
 #: ``"manual"``: the legs in the order given; ``"auto"``: the shortest order too.
 MODES: tuple[str, ...] = get_args(Mode)
 #: Auto mode: the order ends anywhere (``"free"``, the paper) or at the last target.

@@ -25,7 +25,7 @@ import numpy as np
 
 from antpath.aco.moves import MOVE_TOLERANCE_DEFAULT
 from antpath.aco.params import TAUT_BUDGET_DEFAULT, TAUT_BUDGET_MAX
-from antpath.aco.problem import End, Mode, Preset, Smoothing
+from antpath.aco.problem import End, Mode, Objective, Preset, Smoothing
 from antpath.geometry.errors import AntpathError
 
 __all__ = ["SEED_MAX", "PlanRequest", "RequestField", "request_fields"]
@@ -92,6 +92,9 @@ class PlanRequest:
     tool_acceleration: float | None = field(default=None, metadata=_meta(
         "run", "the tool's acceleration limit, scene units per second squared (> 0)",
         cli="--tool-acceleration"))
+    objective: Objective = field(default="length", metadata=_meta(
+        "solver", "auto mode: the order that minimises the path length, or (time, a robot "
+        "plan) the estimated travel time", cli="--objective"))
     trajectory: float | None = field(default=None, metadata=_meta(
         "run", "a robot plan: sample the timed joint motion every this many seconds (> 0) "
         "into the result's trajectory", cli="--trajectory"))
@@ -182,7 +185,8 @@ class RequestField:
 
 
 def _kind(name: str, annotation: str) -> tuple[str, tuple[str, ...]]:
-    literal = {"Mode": Mode, "End": End, "Preset": Preset, "Smoothing": Smoothing}
+    literal = {"Mode": Mode, "End": End, "Preset": Preset, "Smoothing": Smoothing,
+               "Objective": Objective}
     if annotation in literal:
         return "choice", tuple(get_args(literal[annotation]))
     if name in ("waypoints", "points", "params"):

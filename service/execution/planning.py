@@ -215,6 +215,11 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
     if request.trajectory is not None and scene.robot is None:
         raise ACOError("a trajectory needs a robot (the scene's robot entry)",
                        field="trajectory")
+    if request.objective == "time" and (scene.robot is None or request.mode != "auto"
+                                        or request.preset == "paper"):
+        raise ACOError("objective time orders the targets by the arm's travel time: it "
+                       "needs a robot (the scene's robot entry), mode auto and a preset "
+                       "other than paper", field="objective")
     if record is None:
         return _plan(scene, grid, request, checked, world, observer)
     from antpath.service.artifacts.recording import PlanRecorder
@@ -237,8 +242,12 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         arm = arm_for(scene, world)
         check_targets(arm, grid, checked, "points" if request.points is not None
                       else "waypoints")
+    order_cost = None
+    if request.objective == "time" and scene.robot is not None:
+        order_cost = travel_time_estimate(scene, checked, grid)
     result = aco.solve(grid, checked, segment_free=world.segments_free,
-                       rng=np.random.default_rng(request.seed), observer=observer)
+                       rng=np.random.default_rng(request.seed), observer=observer,
+                       order_cost=order_cost)
     cert = world.certify(result.waypoints)
     if not cert.safe:
         seg = cert.unsafe_segments[0]
@@ -263,6 +272,60 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
                       units=scene.units, timing=timing, trajectory=trajectory,
                       robot=scene.robot, arm=arm_path,
                       robot_checks=robot_checks)
+
+
+def _trapezoid(d: np.ndarray, v: float, a: float) -> np.ndarray:
+    """Seconds to move ``d`` (>= 0) from rest to rest at speed ``v``, acceleration ``a``."""
+    d = np.asarray(d, np.float64)
+    if not math.isfinite(v):
+        return np.zeros_like(d)
+    return np.where(d >= v * v / a, d / v + v / a, 2.0 * np.sqrt(d / a))
+
+
+def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # type: ignore[no-untyped-def]
+    """``objective="time"``: (K, K) leg lengths -> estimated seconds of each leg.
+
+    A leg's estimate is the larger of the TCP's rest-to-rest time over the leg's length
+    (``robot.tcp_speed``, at the slowest joint's acceleration) and the slowest joint's
+    rest-to-rest time between the targets' IK configurations (the tool in the requested
+    orientation, the pair of valid branches that moves least): the arm's joints, not the
+    tool's length, often decide how long a move takes.
+    """
+    from antpath.geometry.robot.kinematics import Kinematics
+
+    spec = scene.robot
+    assert spec is not None
+    model = spec.robot_model
+    vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
+    kin = Kinematics(model, tcp=spec.tcp)
+    xyz = (checked.exact if checked.exact is not None
+           else np.asarray(grid.points, np.float64)[checked.targets])
+    k = len(xyz)
+    poses = np.repeat(np.eye(4)[None], k, axis=0)
+    poses[:, :3, :3] = spec.tool_rotation
+    poses[:, :3, 3] = xyz
+    local = np.linalg.inv(spec.base)[None] @ poses
+    sol = kin.inverse(local)
+    q = np.where(sol.valid[..., None], sol.q, np.nan)             # (K, 8, 6)
+    if k * k * 64 > 4_000_000:  # many targets: each target's first valid branch only
+        first = np.argmax(sol.valid, axis=1)
+        q = q[np.arange(k), first][:, None, :]
+    # Strategy: every pair of targets, every pair of branches, the slowest joint at once
+    dq = np.abs(q[:, None, :, None, :] - q[None, :, None, :, :])   # (K, K, b, b, 6)
+    tj = np.stack([_trapezoid(np.nan_to_num(dq[..., j]), vel[j], acc[j]) for j in range(6)],
+                  axis=-1)
+    tj = np.where(np.isfinite(dq).all(axis=-1, keepdims=True), tj, np.inf)
+    joint_t = tj.max(axis=-1).min(axis=(2, 3))                     # (K, K)
+    tcp = math.inf if spec.tcp_speed is None else float(spec.tcp_speed)
+    a_min = float(np.min(acc))
+
+    def cost(lengths: np.ndarray) -> np.ndarray:
+        tool_t = _trapezoid(np.asarray(lengths, np.float64), tcp, a_min)
+        out = np.maximum(tool_t, np.where(np.isfinite(joint_t), joint_t, 0.0))
+        np.fill_diagonal(out, 0.0)
+        return np.where(np.isfinite(lengths), out, np.inf)
+
+    return cost
 
 
 #: Most samples of a trajectory (``--trajectory DT``).

@@ -66,3 +66,27 @@ def test_bad_trajectory_requests_name_the_field(planned: tuple[dict, object]) ->
     with pytest.raises(AntpathError) as e:  # over a million samples
         planner.plan(list(RS013N_TARGETS), mode="manual", seed=5, trajectory=1e-7)
     assert e.value.field == "trajectory" and "samples" in str(e.value)
+
+
+def test_objective_time_orders_by_the_arms_travel_time() -> None:
+    planner = antpath.Planner(antpath.example("rs013n"))
+    by_length = planner.plan(list(RS013N_TARGETS), mode="auto", seed=5).to_doc()
+    by_time = planner.plan(list(RS013N_TARGETS), mode="auto", seed=5,
+                           objective="time").to_doc()
+    assert by_time["order"] != by_length["order"]
+    assert by_time["timing"]["cycle_time_s"] <= by_length["timing"]["cycle_time_s"]
+    assert by_length["length"] <= by_time["length"] + 1e-9  # the length's own optimum
+
+
+@pytest.mark.parametrize(("example", "mode", "preset"), [
+    ("rs010n", "auto", "default"),   # no robot
+    ("rs013n", "manual", "default"),  # no order to choose
+])
+def test_objective_time_needs_a_robot_and_auto_mode(example: str, mode: str,
+                                                    preset: str) -> None:
+    planner = antpath.Planner(antpath.example(example))
+    targets = list(RS013N_TARGETS) if example == "rs013n" else [
+        (0.425, -0.325, 0.325), (0.925, -0.325, 0.275), (0.875, 0.475, 0.375)]
+    with pytest.raises(AntpathError) as e:
+        planner.plan(targets, mode=mode, preset=preset, seed=1, objective="time")
+    assert e.value.field == "objective" and "\n" not in str(e.value)
