@@ -69,6 +69,16 @@ def run(*, quick: bool = False, runs: int = 3) -> Section:
     sec.target("cycle time within 5 % of an independent optimum of the same path",
                abs(ratio - 1) <= 0.05, f"ratio {ratio:.4f}")
     sec.target("the parametrization <= 1 s", m["toppra_s"] <= 1.0, f"{m['toppra_s']:.3f} s")
+    o = objectives()
+    (tl, ll, sl), (tt, lt, st) = o["length"], o["time"]  # type: ignore[misc]
+    sec.add("Order by time (`--objective time`): 20 random free targets of the RS013N cell "
+            "that the arm serves (seed 25; a target the plan refuses is replaced), auto "
+            "mode, seed 5, each objective's plan with the arm stage and toppra's cycle time."
+            "\n\n" + table(["objective", "cycle s", "length m", "plan s (wall)"],
+                            [["length", f"{tl:.3f}", f"{ll:.4f}", f"{sl:.1f}"],
+                             ["time", f"{tt:.3f}", f"{lt:.4f}", f"{st:.1f}"]]))
+    sec.target("RS013N, 20 targets: objective time never slower than length", tt <= tl,
+               f"{tt:.3f} s vs {tl:.3f} s ({100 * (tt / tl - 1):+.1f} %)")
     return sec
 
 
@@ -79,3 +89,41 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def objectives(k: int = 20, seed: int = 25) -> dict[str, object]:
+    """Both objectives' cycle times on ``k`` random reachable free targets of the cell."""
+    import antpath
+    from antpath.geometry.errors import AntpathError
+    from antpath.geometry.robot.kinematics import Kinematics
+
+    planner = antpath.Planner(antpath.example("rs013n"))
+    spec = planner.scene.robot
+    kin = Kinematics(spec.robot_model, tcp=spec.tcp)
+    grid = planner.grid
+    rng = np.random.default_rng(seed)
+    pts = np.asarray(grid.points)[np.asarray(grid.obs) == 1]
+    poses = np.repeat(np.eye(4)[None], len(pts), axis=0)
+    poses[:, :3, :3] = spec.tool_rotation
+    poses[:, :3, 3] = pts
+    ok = kin.inverse(np.linalg.inv(spec.base)[None] @ poses).valid.any(axis=1)
+    pool = pts[ok & (pts[:, 2] > 0.1)]
+    chosen = list(rng.choice(len(pool), size=k, replace=False))
+    out: dict[str, object] = {}
+    for _ in range(40):  # a target the arm cannot serve is replaced (the plan names it)
+        targets = [tuple(float(c) for c in pool[i]) for i in chosen]
+        try:
+            for objective in ("length", "time"):
+                t0 = time.perf_counter()
+                doc = planner.plan(targets, mode="auto", seed=5, objective=objective).to_doc()
+                out[objective] = (float(doc["timing"]["cycle_time_s"]), float(doc["length"]),
+                                  time.perf_counter() - t0)
+            return out
+        except AntpathError as exc:
+            field = str(exc.field or "")
+            if not field.startswith("waypoints["):
+                raise
+            bad = int(field.split("[")[1].split("]")[0])
+            fresh = [i for i in range(len(pool)) if i not in chosen]
+            chosen[bad] = int(rng.choice(fresh))
+    raise RuntimeError("no 20 targets the arm serves")
