@@ -113,7 +113,7 @@ def resolve_waypoints(grid: Grid, waypoints: NDArray[Any]) -> NDArray[np.int64]:
     return idx
 
 
-class _Legs:
+class Legs:
     """Per-plan state: cost-to-go fields by target point and the solved legs."""
 
     def __init__(self, graph: MoveGraph, idx: NDArray[np.int64], p: Params, exact: bool,
@@ -308,7 +308,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
     idx = plan.targets
     k = idx.size
     graph = move_graph(grid)
-    legs = _Legs(graph, idx, p, exact, rng, observer, t0)
+    legs = Legs(graph, idx, p, exact, rng, observer, t0)
     tsp_history: NDArray[np.float64] = np.zeros(0)
     stage_seconds: dict[str, float] = {}
     notes: list[str] = []
@@ -345,7 +345,7 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
                    seconds=time.perf_counter() - t0)
 
 
-def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, budget: int,
+def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, budget: int,
               segment_free: SegmentFree | None, grid: Grid, tsp_history: NDArray[np.float64],
               dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
               opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,
@@ -373,8 +373,6 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
     t_taut = time.perf_counter()
     if smoothing == "taut" and segment_free is not None:
         ends = [(int(path[0]), int(path[-1])) for path, _, _ in paths]
-        lattice = (tuple(int(c) for c in grid.cells), np.asarray(grid.workspace_min, float),
-                   np.asarray(grid.pitch, float))
         # the any-angle search steers by the leg's cost-to-go field: free where the plan
         # already has it (manual mode), else paid for on at most FIELD_LEGS legs (a
         # Dijkstra each; the many-target auto mode finds its legs without fields)
@@ -385,7 +383,7 @@ def _assemble(graph: MoveGraph, legs: _Legs, order: list[int], smoothing: str, b
 
         before = [polyline_length(c) for c in coords]
         taut = taut_legs(graph, ends, h_to, coords, segment_free, budget=budget,
-                         lattice=lattice)  # type: ignore[arg-type]
+                         lattice=grid.spec)
         coords = [r.xyz for r in taut]
         gains = [r.gain for r in taut]
         if plan is not None:  # the fewest moves within the tolerance (aco.moves)

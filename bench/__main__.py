@@ -119,6 +119,7 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "moves": _lazy("bench_moves"),
     "cycle": _lazy("bench_cycle"),
     "robot_plan": _lazy("bench_robot", part="plan"),
+    "search": _lazy("bench_search"),
 }
 
 

@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -50,6 +51,7 @@ from antpath.geometry.robot.motion import (
     MotionCertificate,
     certify_joint_motion,
     certify_linear_motion,
+    certify_path,
 )
 from antpath.geometry.robot.spec import RobotSpec
 
@@ -169,6 +171,10 @@ def _tool_polyhedron(kind: str, size: F64, tcp: F64) -> tuple[F64, I64]:
     return v @ tcp[:3, :3].T + tcp[:3, 3], f
 
 
+#: Clearances beyond the margin a motion's certificate is asked for first (metres).
+REPORT_MARGINS = (0.01, 0.002)
+#: certify_linear_motion's chord: the controller's path within this of the certified one.
+CHORD = 1e-4
 #: A body whose sphere bound is at most this above the margin is measured by python-fcl.
 EXACT_BELOW = 2e-3
 
@@ -187,6 +193,15 @@ def _hybrid(collider: ArmCollider, q: F64, margin: float) -> F64:
         exact = collider.clearances(q[rows], only=low[rows])
         lb[rows] = np.where(low[rows], np.maximum(lb[rows], exact), lb[rows])
     return lb
+
+
+def _clearances_at(collider: ArmCollider, margin: float) -> Callable[[F64], F64]:
+    """The certificate's clearance function for one margin (see :func:`_hybrid`)."""
+
+    def clear(q: F64) -> F64:
+        return _hybrid(collider, q, margin)
+
+    return clear
 
 
 class Arm:
@@ -243,7 +258,6 @@ class Arm:
         cos = np.clip((np.trace(rel, axis1=2, axis2=3) - 1) / 2, -1.0, 1.0)
         #: (K, K) degrees between the tool frames
         self.turn = np.degrees(np.arccos(cos))
-        self.checks = {"samples": 0, "segments": 0, "seconds": 0.0}
 
     @property
     def n_orientations(self) -> int:
@@ -312,7 +326,17 @@ class Arm:
             if exact:
                 clear, _ = self.collider.check(qq[todo, cols])
             else:
-                clear = self.collider.screen(qq[todo, cols]).clear
+                scr = self.collider.screen(qq[todo, cols])
+                clear = scr.clear
+                # a refused body b rides on joints 1..b only: every candidate of the cell
+                # with the same first b joints (other spins turn joint 6 alone) fails too
+                fail = np.flatnonzero(~clear)
+                if len(fail):
+                    b = np.minimum(self.collider.frame[scr.body[fail]], 6)
+                    rows, picked = todo[fail], qq[todo[fail], cols[fail]]
+                    same = np.abs(qq[rows] - picked[:, None, :]) < 1e-9     # (F, C, 6)
+                    lead = np.arange(6)[None, None, :] < b[:, None, None]
+                    valid[rows] &= ~np.all(same | ~lead, axis=2)
             out[todo[clear]] = OK
             nxt[todo] = cols + 1
             todo = todo[~clear]
@@ -366,7 +390,7 @@ class Arm:
         return q, ok
 
     def _ladder(self, configs: list[F64], slots: list[I64], frames: list[I64],
-                banned: set[tuple[int, int, int]], joint_ok: set[int],
+                banned: set[tuple[int, ...]], joint_ok: set[int],
                 start: F64 | None) -> tuple[list[int], list[F64], list[str]] | int:
         """Viterbi over the rungs.
 
@@ -391,9 +415,16 @@ class Arm:
             same = slots[i][:, None] == slots[i + 1][None, :]
             turn = self.turn[frames[i][:, None], frames[i + 1][None, :]]
             linear = within & same & (turn <= MAX_TURN_DEG + 1e-9)
-            for (seg, a, b) in banned:
-                if seg == i:
-                    linear &= ~((slots[i][:, None] == a) & (slots[i + 1][None, :] == b))
+            for ban in banned:  # (segment, slot, slot) or (segment, slot, frame, slot, frame)
+                if ban[0] != i:
+                    continue
+                if len(ban) == 3:
+                    linear &= ~((slots[i][:, None] == ban[1])
+                                & (slots[i + 1][None, :] == ban[2]))
+                else:
+                    linear &= ~((slots[i][:, None] == ban[1]) & (frames[i][:, None] == ban[2])
+                                & (slots[i + 1][None, :] == ban[3])
+                                & (frames[i + 1][None, :] == ban[4]))
             total = np.where(linear, cost[:, None] + step + 1e-3 * turn, np.inf)
             kind = np.full(total.shape, "linear")
             if i in joint_ok:
@@ -461,25 +492,50 @@ class Arm:
             return "joint-limit"
         return ""
 
+    def _levels(self) -> list[float]:
+        """The margins a certificate is asked for in turn, highest first.
+
+        The report's least clearance is the first it proves: the bisection stops as soon as
+        an interval clears the margin it was asked for.
+        """
+        return [self.margin + m for m in REPORT_MARGINS] + [self.margin]
+
     def certify_segment(self, q0: F64, q1: F64, p0: F64, p1: F64, r0: F64, r1: F64,
                         slot: int, motion: str) -> tuple[MotionCertificate, str]:
-        """Certify one motion; returns the certificate and '' or the reason it fails."""
+        """Certify one motion; returns the certificate and '' or the reason it fails.
+
+        The certificate is asked first for :data:`REPORT_MARGINS` beyond the margin, then
+        for the margin itself: its ``min_clearance`` is a certified lower bound, the
+        tightest of those levels it proves.
+        """
         if motion == "joint":
             coll, bound = self._joint_checker()
-
-            def clear(q: F64) -> F64:
-                return _hybrid(coll, q, self.margin)
-
-            cert = certify_joint_motion(q0, q1, clear, bound, margin=self.margin)
+            cert = None
+            for level in self._levels():
+                cert = certify_joint_motion(q0, q1, _clearances_at(coll, level), bound,
+                                            margin=level)
+                if cert.certified:
+                    break
+            assert cert is not None
             return cert, "" if cert.certified else f"arm-collision ({cert.reason})"
         t0, t1 = np.eye(4), np.eye(4)
         t0[:3, :3], t0[:3, 3] = r0, p0
         t1[:3, :3], t1[:3, 3] = r1, p1
         b0, b1 = self.base_inv @ t0, self.base_inv @ t1
-        cert, qs = certify_linear_motion(self.kin, q0, b0, b1, self.clearances, self.bound,
-                                         margin=self.margin)
+        levels = self._levels()
+        first = levels[0]
+        cert, qs = certify_linear_motion(self.kin, q0, b0, b1,
+                                         _clearances_at(self.collider, first),
+                                         self.bound, margin=first, chord=CHORD)
         if cert.reason == "ik":
             return cert, "unreachable"
+        for level in levels[1:]:
+            if cert.certified:
+                break
+            # the same IK samples, a lower level (as certify_linear_motion does it)
+            c = certify_path(qs, _clearances_at(self.collider, level), self.bound,
+                             margin=level + CHORD)
+            cert = replace(c, min_clearance=c.min_clearance - CHORD)
         why = self._on_branch(qs, b0, b1, slot)
         if not why and np.abs(np.angle(np.exp(1j * (qs[-1] - q1)))).max() > 1e-6:
             why = "branch-jump"
@@ -519,7 +575,7 @@ class Arm:
             i = int(bad[0])
             return ArmFailure(i, "vertex", POINT_REASONS[int(reason[i])])
         joints = set(range(len(path) - 1)) if joint_ok is None else set(joint_ok)
-        banned: set[tuple[int, int, int]] = set()
+        banned: set[tuple[int, ...]] = set()
         checked: dict[tuple[int, ...], tuple[MotionCertificate, str]] = {}
         failures: list[ArmFailure] = []
         samples = 0
@@ -543,13 +599,14 @@ class Arm:
                         self.rotations[frames[i + 1][b]], int(slots[i][a]), motion)
                     checked[key] = (cert, why)
                     samples += cert.samples
-                    self.checks["segments"] += 1
                 cert, why = checked[key]
                 if why:
                     failures.append(ArmFailure(i, "segment", why))
                     if motion == "joint":
                         joints.discard(i)
-                    else:
+                    elif why == "joint-limit":  # joint 6's equivalents: this spin pair only
+                        banned.add(key[:5])
+                    else:  # the arm's links or the branch: every spin of the branch pair
                         banned.add((i, int(slots[i][a]), int(slots[i + 1][b])))
                     failed = True
                     break
@@ -561,8 +618,6 @@ class Arm:
             q = np.stack(qs)
             fr = np.array([frames[i][n] for i, n in enumerate(nodes)], np.int64)
             secs = time.perf_counter() - t_start
-            self.checks["samples"] += samples
-            self.checks["seconds"] += secs
             return ArmPath(joints=q, flags=self.kin.flags(q), spin_deg=self.spin[fr].copy(),
                            tilt_deg=self.tilt[fr].copy(), motions=tuple(motions),
                            min_link_clearance=float(worst), samples=samples, seconds=secs,
@@ -588,6 +643,10 @@ class Arm:
             if d > reach:
                 return (f"out of the {label}'s reach {pointing} ({d:.2f} m from the "
                         f"shoulder, reach {reach:.2f} m)")
+            least = self.kin.least_reach()
+            if d < least:
+                return (f"too close to the {label}'s shoulder {pointing} ({d:.2f} m from "
+                        f"it, the least reach {least:.2f} m)")
             return (f"no pose of the {label} reaches it {pointing} (the wrist centre is "
                     f"{d:.2f} m from the shoulder, reach {reach:.2f} m)")
         if code == JOINT_LIMIT:

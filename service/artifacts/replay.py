@@ -259,6 +259,7 @@ class RunSummary:
     contents: McapContents = field(repr=False, compare=False)
 
     def to_doc(self) -> dict[str, Any]:
+        """The summary as a JSON-able dict (without the raw file contents)."""
         return {"source": self.source, "format": self.format,
                 "antpath_version": self.antpath_version, "start_time": self.start_time,
                 "request": self.request, "scene": self.scene, "scene_hash": self.scene_hash,
@@ -421,7 +422,7 @@ def strip_timings(obj: Any) -> Any:
 
 def compare_results(recorded: Any, replayed: Any, *, limit: int = 10) -> list[str]:
     """Differences between two result documents, timing fields ignored (dotted paths)."""
-    from antpath.service.artifacts.recording import _clean
+    from antpath.service.artifacts.recording import clean_json
 
     diffs: list[str] = []
 
@@ -445,8 +446,8 @@ def compare_results(recorded: Any, replayed: Any, *, limit: int = 10) -> list[st
         elif a != b or isinstance(a, bool) != isinstance(b, bool):
             diffs.append(f"{path.rstrip('.')}: recorded {_short(a)}, re-run {_short(b)}")
 
-    walk(strip_timings(_clean(recorded)),
-         strip_timings(_clean(json.loads(json.dumps(_clean(replayed))))), "")
+    walk(strip_timings(clean_json(recorded)),
+         strip_timings(clean_json(json.loads(json.dumps(clean_json(replayed))))), "")
     return diffs
 
 
@@ -470,9 +471,11 @@ class VerifyReport:
 
     @property
     def ok(self) -> bool:
+        """True when the re-run matched the recording."""
         return self.identical
 
     def to_doc(self) -> dict[str, Any]:
+        """The report as a JSON-able dict (the recorded result left out)."""
         return {"identical": self.identical, "differences": self.differences,
                 "grid_hash_recorded": self.grid_hash_recorded,
                 "grid_hash_replayed": self.grid_hash_replayed, "error": self.error,
@@ -552,8 +555,10 @@ def recorded_plot_document(summary: RunSummary) -> dict[str, Any]:
 
 
 def write_plots(summary: RunSummary, directory: str | Path) -> list[Path]:
-    """The same pictures as ``antpath plan --plot`` (3D view, Ddiag, tspDdiag), drawn from
-    the recorded data: the scene and grid are rebuilt from the file alone."""
+    """The same pictures as ``antpath plan --plot`` (3D view, Ddiag, tspDdiag).
+
+    Drawn from the recorded data: the scene and grid are rebuilt from the file alone.
+    """
     from antpath.service.artifacts import plots
 
     scene, grid, _, _ = rebuild(summary)

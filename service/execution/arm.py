@@ -25,8 +25,9 @@ from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
 from antpath.aco.result import LegResult, PlanResult
 from antpath.geometry.collision import Certificate, World
 from antpath.geometry.compact import mask_of_endpoints
-from antpath.geometry.errors import RobotError
+from antpath.geometry.errors import AntpathError, RobotError
 from antpath.geometry.grid import Grid, make_grid
+from antpath.geometry.lattice import endpoint_mask
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
 
@@ -47,12 +48,13 @@ def arm_for(scene: Scene, world: World) -> Arm:
     """The scene's :class:`Arm`, cached by the scene's content hash (the last two).
 
     Building one (the links' sphere cover, the obstacles' distance grids) takes seconds;
-    a second plan on the same scene reuses it.
+    a second plan on the same scene reuses it. The links and the tool mesh keep the scene's
+    ``safety_margin``, as the tool does.
     """
     assert scene.robot is not None
     arm = _ARMS.get(scene.content_hash)
     if arm is None:
-        arm = Arm(scene.robot, world)
+        arm = Arm(scene.robot, world, margin=scene.safety_margin)
         while len(_ARMS) >= 2:
             _ARMS.pop(next(iter(_ARMS)))
         _ARMS[scene.content_hash] = arm
@@ -83,9 +85,7 @@ def masked_grid(grid: Grid, keep: NDArray[np.bool_]) -> Grid:
         return make_grid(grid.workspace_min, grid.workspace_max, grid.cells,
                          grid.connectivity, obs8, moves=moves,
                          content_hash=grid.content_hash + ":arm")
-    table = np.asarray(grid.allowed, bool) & obs[None].T
-    mov = np.asarray(grid.mov)
-    table &= np.where(mov >= 0, obs[np.maximum(mov, 0)], False)
+    table = np.asarray(grid.allowed, bool) & endpoint_mask(np.asarray(grid.mov), obs8)
     return make_grid(grid.workspace_min, grid.workspace_max, grid.cells, grid.connectivity,
                      obs8, allowed=table, content_hash=grid.content_hash + ":arm")
 
@@ -166,7 +166,7 @@ def _replan_leg(arm: Arm, grid: Grid, world: World, checked: ValidatedPlan,
                                  taut_budget=checked.taut_budget))
         res = aco.solve(sub, plan, segment_free=_arm_segments(arm, grid, world),
                         rng=np.random.default_rng(seed))
-    except Exception:  # noqa: BLE001 (no path within the band: try a wider one)
+    except AntpathError:  # no path within the band: a wider one is tried
         return None
     new = res.legs[0]
     return replace(new, from_index=leg.from_index, to_index=leg.to_index)
@@ -220,6 +220,10 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
         if isinstance(out, ArmPath):
             samples += out.samples
             segments += len(out.motions)
+            if replanned and result.mode == "auto":
+                result = replace(result, notes=tuple(result.notes) + (
+                    "the order was chosen on the tool's leg lengths; legs "
+                    f"{sorted(set(replanned))} were planned again for the arm afterwards",))
             checks = {"samples": int(samples), "segments": int(segments),
                       "seconds": float(time.perf_counter() - t0),
                       "replanned_legs": sorted(set(replanned))}
@@ -245,5 +249,8 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
         result = _splice(result, legs)
         cert = world.certify(result.waypoints)
         if not cert.safe:  # the leg's segments were tested; a failure here is a bug
-            raise RuntimeError(f"the replanned leg {k} touches an obstacle (a bug)")
+            from antpath.service.execution.planning import UnsafePathError
+
+            raise UnsafePathError(f"the leg {k} planned again for the arm touches an obstacle; "
+                                  "this is a bug, please report it with the recording")
         replanned.append(k)

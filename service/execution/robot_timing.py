@@ -39,8 +39,11 @@ GRID_PER_SAMPLE = 2
 
 @dataclass(frozen=True)
 class JointPath:
-    """The sampled joint path: ``s`` (M,) TCP arc length, ``q`` (M, 6) radians, ``vertex``
-    (P,) the sample of each vertex of the plan."""
+    """The sampled joint path.
+
+    ``s`` (M,) the TCP's arc length, ``q`` (M, 6) radians, ``vertex`` (P,) the sample of
+    each vertex of the plan.
+    """
 
     s: NDArray[np.float64]
     q: NDArray[np.float64]
@@ -128,7 +131,7 @@ def joint_path(kin: object, joints: NDArray[np.float64], configuration: list[tup
 def time_optimal(path: JointPath, stops: NDArray[np.bool_], *, velocity: NDArray[np.float64],
                  acceleration: NDArray[np.float64],
                  tcp_speed: float | None = None) -> RobotTiming:
-    """toppra's time-optimal parametrization of each run between stops.
+    """The time-optimal parametrization (toppra) of each run between stops.
 
     Parameters
     ----------

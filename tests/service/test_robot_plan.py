@@ -291,3 +291,60 @@ def test_a_hole_only_the_tool_fits_through_fails_naming_the_leg(tmp_path):
     msg = str(err.value)
     assert err.value.field == "waypoints[0]" and "\n" not in msg
     assert "waypoints[0] -> waypoints[1]" in msg and "cannot follow this leg" in msg
+
+
+def test_grid_json_counts_robot_movement_points(tmp_path, capsys):
+    from antpath.service.cli.main import main
+
+    doc = {"workspace": {"min": [-0.5, -0.5, 0.0], "max": [0.5, 1.9, 0.6]}, "pitch": 0.1,
+           "tool": {"sphere": 0.02},
+           "obstacles": [{"box": {"min": [-0.1, -0.1, 0.0], "max": [0.1, 0.1, 0.45]}}],
+           "robot": {"model": "khi-rs013n", "base": {"position": [0, -0.9, 0],
+                                                      "rotation_deg": [0, 0, 90]},
+                     "tcp": {"position": [0, 0, 0.15]}}}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(doc))
+    assert main(["grid", str(path), "--json", "--quiet"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    counts = stats["robot_points"]["counts"]
+    assert set(counts) == {"ok", "unreachable", "joint-limit", "singular", "arm-collision"}
+    assert sum(counts.values()) == stats["free"]
+    assert counts["ok"] > 0 and counts["unreachable"] > 0  # y up to 1.9 m: beyond the reach
+    # without a robot the grid says nothing about one
+    del doc["robot"]
+    path.write_text(json.dumps(doc))
+    assert main(["grid", str(path), "--json", "--quiet"]) == 0
+    assert "robot_points" not in json.loads(capsys.readouterr().out)
+
+
+def test_a_robot_plan_without_obstacles_is_valid_json():
+    scene = antpath.load_scene({
+        "workspace": {"min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.6]}, "pitch": 0.1,
+        "tool": {"sphere": 0.02},
+        "robot": {"model": "khi-rs013n", "base": {"position": [0, -0.9, 0],
+                                                   "rotation_deg": [0, 0, 90]},
+                  "tcp": {"position": [0, 0, 0.15]}}})
+    doc = antpath.Planner(scene).plan([(0.0, 0.0, 0.3), (0.2, 0.2, 0.3)], seed=1).to_doc()
+    assert doc["min_link_clearance"] is None  # nothing to hit
+    json.dumps(doc, allow_nan=False)
+
+
+@pytest.mark.parametrize("connectivity", ["26", "paper"])
+def test_masked_grid_removes_the_cells_and_their_moves(connectivity):
+    from antpath.geometry.grid import build_grid
+    from antpath.service.execution.arm import masked_grid
+
+    scene = antpath.load_scene({"workspace": {"min": [0, 0, 0], "max": [1, 1, 1]},
+                                "cells": [5, 5, 3], "connectivity": connectivity})
+    grid = build_grid(scene)
+    keep = np.ones(grid.n_points, bool)
+    keep[[7, 30]] = False
+    sub = masked_grid(grid, keep)
+    assert np.array_equal(np.asarray(sub.obs) == 1, keep)
+    mov, allowed = np.asarray(sub.mov), np.asarray(sub.allowed)
+    assert not allowed[[7, 30]].any()
+    assert not allowed[np.isin(mov, [8, 31])].any()  # 1-based numbers in mov
+    # every other move is kept
+    old = np.asarray(grid.allowed)
+    other = ~np.isin(mov, [8, 31]) & ~np.isin(np.arange(grid.n_points), [7, 30])[:, None]
+    assert np.array_equal(allowed[other], old[other])

@@ -481,8 +481,11 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
 
 
 def kuka_status(config: tuple[bool, bool, bool]) -> int:
-    """KRL ``S``: bit 0 the wrist centre behind axis 1 (overhead), bit 1 the elbow down,
-    bit 2 the wrist flipped (A5 negative)."""
+    """KRL ``S`` of a branch ``(front, up, flip)``.
+
+    Bit 0 the wrist centre behind axis 1 (overhead), bit 1 the elbow down, bit 2 the wrist
+    flipped (A5 negative).
+    """
     front, up, flip = config
     return (0 if front else 1) | (0 if up else 2) | (4 if flip else 0)
 
@@ -499,9 +502,11 @@ def quadrant(q_deg: float) -> int:
 
 def rapid_confdata(joints_deg: Sequence[float],
                    config: tuple[bool, bool, bool]) -> tuple[int, int, int, int]:
-    """RAPID ``[cf1, cf4, cf6, cfx]``: the quadrants of axes 1, 4, 6 and ``cfx`` = 4 (the
-    wrist centre behind axis 1) + 2 (behind the lower arm: elbow down) + 1 (axis 5
-    negative)."""
+    """RAPID ``[cf1, cf4, cf6, cfx]`` of joints (degrees) and a branch.
+
+    The quadrants of axes 1, 4, 6 and ``cfx`` = 4 (the wrist centre behind axis 1) + 2
+    (behind the lower arm: elbow down) + 1 (axis 5 negative).
+    """
     front, up, flip = config
     cfx = (0 if front else 4) + (0 if up else 2) + (1 if flip else 0)
     return (quadrant(joints_deg[0]), quadrant(joints_deg[3]), quadrant(joints_deg[5]), cfx)

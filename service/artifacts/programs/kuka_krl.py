@@ -40,11 +40,15 @@ PAGE_MOVES = 1000
 
 
 def program_name(name: str, pages: int = 1) -> str:
+    """The KRL program name for ``name`` (room kept for a page suffix)."""
     return sanitise(name, max_len=MAX_NAME - (4 if pages > 1 else 0), reserved=RESERVED)
 
 
 def frame(motion: Motion, move: Move) -> str:
-    """A POS, or an E6POS with Status and Turn for a robot plan's vertex."""
+    """The move's KRL frame ``{X, Y, Z, A, B, C}`` (mm, Z-Y-X Euler degrees).
+
+    An E6POS with Status and Turn for a robot plan's vertex.
+    """
     a, b, c = euler(motion.rotation_at(move), "ZYX")
     x, y, z = move.position
     st = ""
