@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -12,10 +13,11 @@ from numpy.typing import NDArray
 from antpath.aco.auto import PAPER_AUTO_MAX_WALKS, PLAN_ORDER, auto_order, paper_auto_order
 from antpath.aco.auto import paper_auto_walks as paper_auto_walks
 from antpath.aco.colony import solve_leg
-from antpath.aco.corridors import taut_legs
+from antpath.aco.corridors import attach_ends, taut_legs
 from antpath.aco.errors import ACOError, AntsFailedError, NoPathError, ParameterError, WaypointError
 from antpath.aco.exact import CostToGo
 from antpath.aco.graph import MoveGraph, move_graph, path_length
+from antpath.aco.moves import MOVE_OFFSETS, fewest_moves
 from antpath.aco.order import OrderOptions
 from antpath.aco.params import Params
 from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
@@ -26,6 +28,7 @@ from antpath.aco.result import (
     PlanResult,
 )
 from antpath.aco.smooth import SegmentFree, shortcut
+from antpath.aco.taut import polyline_length
 
 if TYPE_CHECKING:
     from antpath.geometry.grid import Grid
@@ -266,7 +269,9 @@ def plan(grid: Grid, waypoints: NDArray[Any], *, mode: str = "manual", end: str 
 
 def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None = None,
           rng: np.random.Generator, observer: PlanObserver | None = None,
-          order_options: OrderOptions | None = None) -> PlanResult:
+          order_options: OrderOptions | None = None,
+          order_cost: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+          ) -> PlanResult:
     """Solve a plan checked by :func:`aco.problem.validate` (nothing is checked again).
 
     Parameters
@@ -282,6 +287,9 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
         Receives the plan's events (see :func:`plan`).
     order_options : OrderOptions, optional
         Limits of the order solver in auto mode (default :data:`PLAN_ORDER`).
+    order_cost : callable, optional
+        Auto mode (not the paper preset): ``(K, K)`` leg lengths -> what the order
+        minimises (estimated travel times); default: the lengths.
 
     Returns
     -------
@@ -322,14 +330,15 @@ def solve(grid: Grid, plan: ValidatedPlan, *, segment_free: SegmentFree | None =
         opt_order, opt_len, opt_exact = ref.order, ref.length, ref.exact
     else:
         order, tsp_history, dtsp, ref = auto_order(graph, legs, idx, p, rng, observer, end,
-                                              closed, order_options, stage_seconds, notes)
+                                              closed, order_options, stage_seconds, notes,
+                                              cost=order_cost)
         opt_order, opt_len, opt_exact = ref.order, ref.length, ref.exact
 
     smoothing_used = method if do_smooth else "none"
     t_legs = time.perf_counter()
     result = _assemble(graph, legs, order, smoothing_used, budget, segment_free, grid,
                        tsp_history, dtsp, opt_order, opt_len, opt_exact, mode, end, closed,
-                       preset, p, t0)
+                       preset, p, t0, exact=plan.exact, plan=plan)
     if stage_seconds:
         stage_seconds["smooth"] = time.perf_counter() - t_legs
     return replace(result, notes=tuple(notes), stage_seconds=stage_seconds,
@@ -340,8 +349,14 @@ def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, bu
               segment_free: SegmentFree | None, grid: Grid, tsp_history: NDArray[np.float64],
               dtsp: NDArray[np.float64] | None, opt_order: tuple[int, ...] | None,
               opt_len: float | None, opt_exact: bool, mode: str, end: str, closed: bool,
-              preset: str, p: Params, t0: float) -> PlanResult:
-    """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`."""
+              preset: str, p: Params, t0: float,
+              exact: NDArray[np.float64] | None = None,
+              plan: ValidatedPlan | None = None) -> PlanResult:
+    """Join the legs of ``order`` (smoothed when asked) into the :class:`PlanResult`.
+
+    With ``exact`` ((K, 3) float64, the targets as given), every leg starts and ends at its
+    targets' exact coordinates, joined to its grid path by proven segments (:func:`_join`).
+    """
     pts = graph.points
     pairs = list(zip(order[:-1], order[1:], strict=True))
     paths = [legs.get(a, b) for a, b in pairs]
@@ -350,7 +365,11 @@ def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, bu
         keep = shortcut([pts[path] for path, _, _ in paths], segment_free)
         vertices = [path[kk] for (path, _, _), kk in zip(paths, keep, strict=True)]
     coords = [pts[v].copy() for v in vertices]
+    if exact is not None:  # the exact targets, joined to each leg's grid path in its cells
+        coords = [_join(c, exact, a, b, segment_free) for c, (a, b) in zip(coords, pairs,
+                                                                            strict=True)]
     gains = [0.0] * len(pairs)
+    taut_length: float | None = None
     t_taut = time.perf_counter()
     if smoothing == "taut" and segment_free is not None:
         ends = [(int(path[0]), int(path[-1])) for path, _, _ in paths]
@@ -362,11 +381,21 @@ def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, bu
         def h_to(t: int) -> NDArray[np.float64] | None:
             return legs.field(t).h if t in legs.fields or len(fresh) <= FIELD_LEGS else None
 
+        before = [polyline_length(c) for c in coords]
         taut = taut_legs(graph, ends, h_to, coords, segment_free, budget=budget,
                          lattice=grid.spec)
         coords = [r.xyz for r in taut]
         gains = [r.gain for r in taut]
-        # a taut vertex lies off the lattice: its point is the one whose cell holds it
+        if plan is not None:  # the fewest moves within the tolerance (aco.moves)
+            taut_length = float(sum(polyline_length(c) for c in coords))
+            pitch = float(np.min(np.asarray(grid.pitch, np.float64)))
+            fewer = fewest_moves(coords, segment_free, tolerance=plan.move_tolerance,
+                                 offsets=[f * pitch for f in MOVE_OFFSETS],
+                                 min_move=plan.min_move, quantum=plan.quantum, caps=before)
+            coords = [r.xyz for r in fewer]
+    if exact is not None or smoothing == "taut" and segment_free is not None:
+        # a taut vertex (or exact target) lies off the lattice: its point is the one whose
+        # cell holds it
         vertices = [_cells(grid, graph, c, v) for c, v in zip(coords, vertices, strict=True)]
     t_taut = time.perf_counter() - t_taut
     out: list[LegResult] = []
@@ -388,7 +417,27 @@ def _assemble(graph: MoveGraph, legs: Legs, order: list[int], smoothing: str, bu
         optimal_order_length=opt_len, optimal_order_exact=opt_exact, mode=mode, end=end,
         closed=closed, preset=preset, params=p, smoothed=smoothing != "none",
         ant_steps=legs.steps, seconds=time.perf_counter() - t0, smoothing=smoothing,
-        taut_seconds=t_taut if smoothing == "taut" else 0.0)
+        taut_seconds=t_taut if smoothing == "taut" else 0.0, taut_length=taut_length)
+
+
+def _join(xyz: NDArray[np.float64], exact: NDArray[np.float64], a: int, b: int,
+          segment_free: SegmentFree | None) -> NDArray[np.float64]:
+    """A leg's polyline from target ``a``'s exact coordinates to target ``b``'s.
+
+    Raises
+    ------
+    WaypointError
+        A target that no proven segment joins to its cell's grid path.
+    """
+    poly, failed = attach_ends(xyz, exact[a], exact[b], segment_free)
+    if poly is None:
+        i = a if failed == 0 else b
+        at = ", ".join(f"{v:g}" for v in exact[i])
+        raise WaypointError(f"waypoint {i + 1} at ({at}) cannot be joined to the grid path: "
+                            "no straight move from it to its cell's centre or the next vertex "
+                            "is clear of the obstacles (safety margin included); move it or "
+                            "give a finer pitch", index=i)
+    return poly
 
 
 def _cells(grid: Grid, graph: MoveGraph, xyz: NDArray[np.float64],

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from antpath.geometry.robot.spec import RobotSpec
 
 __all__ = ["ConfigurationDoc", "LegDoc", "PlanDoc", "PlanReport", "RobotChecksDoc",
-           "RobotDoc"]
+           "RobotDoc", "TimingDoc", "TrajectoryDoc"]
 
 LegDoc = TypedDict("LegDoc", {
     "from": int, "to": int, "length": float, "grid_length": float, "optimum": float,
@@ -57,6 +57,26 @@ points
 history
     Best length per colony (the paper's Ddiag; null where no ant arrived).
 """
+
+
+class TimingDoc(TypedDict):
+    """The timed motion (``timing``): a trapezoidal profile of the tool along the path."""
+
+    cycle_time_s: float
+    """Seconds from the first vertex to the last."""
+    segment_times_s: list[float]
+    """Seconds of each segment of ``waypoints``."""
+    stops: list[int]
+    """0-based vertices where the motion stops: every vertex that is not blended."""
+
+
+class TrajectoryDoc(TypedDict):
+    """The timed joint motion sampled every ``--trajectory`` seconds."""
+
+    t: list[float]
+    """Seconds from the start."""
+    joints: list[list[float]]
+    """(T, 6) radians at each ``t``."""
 
 
 class RobotDoc(TypedDict):
@@ -147,6 +167,21 @@ class PlanDoc(TypedDict):
     """The scene's content hash (meshes' sha256 and placement)."""
     seconds: float
     """Wall time of plan, smoothing and certification."""
+    units: NotRequired[str]
+    """The scene's length unit (``m`` or ``mm``) of every coordinate, length and clearance
+    here; absent for a unitless scene."""
+    moves: NotRequired[int]
+    """Motion instructions a robot program of the plan writes: one per vertex of
+    ``waypoints`` (the first moves to the start), after the move-reduction stage."""
+    move_length_cost: NotRequired[float]
+    """What the fewest moves cost in length: ``length / taut length - 1`` (within the
+    request's ``move_tolerance``); absent without the taut stage."""
+    timing: NotRequired[TimingDoc]
+    """With ``tool_speed`` and ``tool_acceleration``: the cycle time, each segment's time and
+    the stops (docs/programs.md, Timing); with a robot, toppra's time-optimal timing of the
+    arm's joint path under its joint limits (docs/robot.md)."""
+    trajectory: NotRequired[TrajectoryDoc]
+    """A robot plan with ``trajectory`` DT: the timed joint motion every DT seconds."""
     recording: NotRequired[str]
     """CLI only: the recording written (``--out``/``--record``)."""
     robot: NotRequired[RobotDoc]
@@ -190,6 +225,13 @@ class PlanReport:
         The scene's content hash (meshes' sha256 and placement).
     seconds : float
         Wall time of plan, smoothing and certification.
+    units : str
+        The scene's length unit (``"m"``, ``"mm"``; ``""``: unitless).
+    timing : Timing or None
+        The tool's timed motion (``tool_speed``/``tool_acceleration`` requests; with a robot,
+        toppra's).
+    trajectory : (t (T,), joints (T, 6)) or None
+        A robot plan's timed joint motion every ``request.trajectory`` seconds.
     robot : RobotSpec or None
         The scene's arm, when it has one.
     arm : ArmPath or None
@@ -204,6 +246,9 @@ class PlanReport:
     seed: int
     scene_hash: str
     seconds: float
+    units: str = ""
+    timing: Any = None
+    trajectory: Any = None
     robot: RobotSpec | None = None
     arm: ArmPath | None = None
     robot_checks: dict[str, Any] | None = None
@@ -289,6 +334,18 @@ class PlanReport:
             "scene_hash": self.scene_hash,
             "seconds": float(self.seconds),
         }
+        if self.units:
+            doc["units"] = self.units
+        doc["moves"] = len(result.waypoints)
+        if result.taut_length is not None:
+            doc["move_length_cost"] = (float(result.length) / result.taut_length - 1.0
+                                       if result.taut_length > 0 else 0.0)
+        if self.timing is not None:
+            doc["timing"] = self.timing.to_doc()
+        if self.trajectory is not None:
+            t, q = self.trajectory
+            doc["trajectory"] = {"t": [float(x) for x in t],
+                                 "joints": np.asarray(q, np.float64).tolist()}
         if result.tsp_history is not None:
             doc["tsp_history"] = [_finite(h) for h in result.tsp_history]
         if result.optimal_order_length is not None:

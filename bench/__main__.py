@@ -116,6 +116,8 @@ EXTRA: dict[str, Callable[[bool, int], Section]] = {
     "scale": _lazy("bench_scale"),
     "startup": _lazy("bench_startup"),
     "robot": _lazy("bench_robot"),
+    "moves": _lazy("bench_moves"),
+    "cycle": _lazy("bench_cycle"),
     "robot_plan": _lazy("bench_robot", part="plan"),
     "search": _lazy("bench_search"),
 }

@@ -198,9 +198,15 @@ class Scene:
         Clearance the planner keeps beyond the tool (default 0): planning uses
         :attr:`planning_tool`, the tool grown by it; the certificate requires the tool itself
         to stay more than ``safety_margin`` from every obstacle.
+    units : str
+        ``"m"`` or ``"mm"``: the length unit of every coordinate, size and distance of the
+        scene (and of its plans); ``""`` when the document does not say (unitless, the
+        paper's semantics). With units, the safety margin defaults to
+        :data:`DEFAULT_MARGIN_M` (10 mm).
     robot : RobotSpec or None
         The arm that carries the tool (the document's ``robot`` entry, issue 24;
-        :mod:`antpath.geometry.robot.spec`); the scene's units are then metres. None: the
+        :mod:`antpath.geometry.robot.spec`); the scene's units are then metres (``units``
+        is ``"m"``). None: the
         tool flies alone, as before.
     """
 
@@ -212,6 +218,7 @@ class Scene:
     obstacles: tuple[Obstacle, ...]
     content_hash: str
     safety_margin: float = 0.0
+    units: str = ""
     robot: RobotSpec | None = None
 
     @property
@@ -465,7 +472,27 @@ def mesh_summary(mesh: trimesh.Trimesh) -> dict[str, Any]:
 # ----------------------------------------------------------------------------- parsing
 
 _TOP_KEYS = ("workspace", "cells", "pitch", "tool", "connectivity", "safety_margin",
-             "obstacles", "robot")
+             "obstacles", "units", "robot")
+#: The length units a scene may state (issue 25), and the metres in one of each.
+UNITS = {"m": 1.0, "mm": 1e-3}
+#: The safety margin of a scene that states its units but no margin: 10 mm.
+DEFAULT_MARGIN_M = 0.01
+
+
+def parse_units(doc: Mapping[str, Any]) -> str:
+    """The scene's ``units`` (``"m"``, ``"mm"``, or ``""`` when absent), checked.
+
+    A scene with a ``robot`` is in metres (URDF's unit): ``"mm"`` there is refused.
+    """
+    units = doc.get("units")
+    if units is None:
+        return ""
+    if not isinstance(units, str) or units not in UNITS:
+        raise _fail("units", f"must be \"m\" or \"mm\", got {units!r}")
+    if units != "m" and doc.get("robot") is not None:
+        raise _fail("units", "a scene with a robot is in metres (the robot's URDF units): "
+                             "say \"m\" or leave units out")
+    return units
 _MESH_KEYS = ("mesh", "mesh_id", "scale", "position", "rotation_deg")
 _AXES = ("x", "y", "z")
 
@@ -608,8 +635,9 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         ``{"box": {"min", "max"}}``; ``{"sphere": {"center", "radius"}}``;
         ``{"cylinder": {"center", "radius", "height", "axis"}}`` (full height, axis default
         "z"); ``{"points": [n, ...]}`` or ``{"points": {"from": a, "to": b}}`` (1-based,
-        inclusive). ``safety_margin`` (>= 0, default 0): clearance planned beyond the tool
-        (see :attr:`Scene.safety_margin`).
+        inclusive). ``units`` (``"m"`` or ``"mm"``, optional): the scene's length unit.
+        ``safety_margin`` (>= 0; default 0, or 10 mm when ``units`` is given): clearance
+        planned beyond the tool (see :attr:`Scene.safety_margin`).
     load_mesh : callable, optional
         ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
         has mesh obstacles.
@@ -642,6 +670,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         A mesh cannot be read or is unusable.
     """
     doc = as_mapping(doc, "scene")
+    stated = parse_units(doc)
     check_keys(doc, _TOP_KEYS, "")
     if "workspace" not in doc:
         raise _fail("workspace", "missing")
@@ -706,7 +735,9 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    margin = as_number(doc.get("safety_margin", 0.0), "safety_margin", nonnegative=True)
+    default_margin = DEFAULT_MARGIN_M / UNITS[stated] if stated else 0.0
+    margin = as_number(doc.get("safety_margin", default_margin), "safety_margin",
+                       nonnegative=True)
     grown = tool.size + margin
     if (2 * grown[0] > extent.min()) if tool.kind == "sphere" else bool(np.any(2 * grown > extent)):
         raise _fail("safety_margin", f"the tool grown by the safety margin {margin:g} does not "
@@ -735,11 +766,17 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
 
         robot = parse_robot(doc["robot"], load_robot=load_robot, load_mesh=load_mesh)
         canonical["robot"] = robot.canonical
+    # a scene with a robot is in metres (URDF's unit) whether it says so or not (its units
+    # then say nothing the robot does not: not hashed); its default margin is 10 mm only
+    # when the document states its units
+    units = stated or ("m" if robot is not None else "")
+    if stated and robot is None:  # absent when unitless: those scenes keep their hashes
+        canonical["units"] = stated
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
                             .encode()).hexdigest()
     return Scene(workspace_min=lo, workspace_max=hi, cells=cells, tool=tool,
                  connectivity=conn, obstacles=obstacles, content_hash=digest,
-                 safety_margin=margin, robot=robot)
+                 safety_margin=margin, robot=robot, units=units)
 
 
 def scene_to_doc(scene: Scene) -> dict[str, Any]:
@@ -777,8 +814,10 @@ def scene_to_doc(scene: Scene) -> dict[str, Any]:
                                          "max": scene.workspace_max.tolist()},
                            "cells": list(scene.cells), "tool": tool,
                            "connectivity": scene.connectivity, "obstacles": obs}
-    if scene.safety_margin > 0:
+    if scene.safety_margin > 0 or scene.units:  # with units, an explicit 0 stays 0
         out["safety_margin"] = scene.safety_margin
+    if scene.units:
+        out["units"] = scene.units
     if scene.robot is not None:
         from antpath.geometry.robot.spec import robot_to_doc
 

@@ -17,14 +17,21 @@ import os
 import numpy as np
 import pytest
 
-from antpath.aco.errors import AntsFailedError, NoPathError
+from antpath.aco.errors import AntsFailedError, NoPathError, WaypointError
 from antpath.geometry.collision import World
 from antpath.geometry.grid import build_grid
 from antpath.geometry.scene import parse_scene
 from antpath.request import PlanRequest
 from bench.exact_scenes import EXACT_SCENES, exact_length, exact_scene
 from tests.helpers import plan_doc
-from tests.test_path_safety import Oracle, free_component, loader, random_request, random_scene
+from tests.test_path_safety import (
+    Oracle,
+    check_refused_target,
+    free_component,
+    loader,
+    random_request,
+    random_scene,
+)
 
 N_SCENES = int(os.environ.get("ANTPATH_TAUT_SCENES", "30"))
 
@@ -41,16 +48,19 @@ def test_known_shortest_paths_within_half_a_percent(name: str) -> None:
     vertex = plan_doc(scene, grid, PlanRequest(**{**req.__dict__, "smoothing": "shortcut"}),
                       world=world)
     assert taut["smoothing"] == "taut" and vertex["smoothing"] == "shortcut"
-    assert best * (1 - 1e-6) <= taut["length"] <= best * 1.005, (taut["length"], best)
+    # the taut stage's path (before the fewest moves, which may spend 0.5 % more)
+    taut_length = taut["length"] / (1 + taut["move_length_cost"])
+    assert best * (1 - 1e-6) <= taut_length <= best * 1.005, (taut_length, best)
+    assert best * (1 - 1e-6) <= taut["length"] <= min(taut_length * 1.005 * (1 + 1e-12),
+                                                      vertex["length"])
     assert vertex["length"] > best * 1.005  # the lattice's directions alone do not get there
     gain = taut["legs"][0]["taut_gain"]
-    assert gain == pytest.approx(vertex["length"] - taut["length"], abs=1e-9)
+    assert gain == pytest.approx(vertex["length"] - taut_length, abs=1e-9)
     assert taut["grid_length"] == vertex["grid_length"]
     bad, clearance = Oracle(doc, {}).check(np.asarray(taut["waypoints"]))
     assert bad == []
-    # honest: the taut path touches the grown obstacle, and says so
+    # honest: the reported clearance is the certified one (the oracle agrees)
     assert 0 < taut["min_clearance"] <= clearance + 1e-9
-    assert taut["min_clearance"] < 1e-3 * vertex["min_clearance"]
 
 
 _SEEN: list[str] = []
@@ -73,6 +83,9 @@ def test_random_scenes_taut_is_safe_and_never_longer_than_the_shortcut(seed: int
             req = PlanRequest(**{**base.__dict__, "preset": "default", "smooth": True,
                                  "smoothing": smoothing})
             docs[smoothing] = plan_doc(scene, grid, req, world=world)
+    except WaypointError as exc:  # an exact target its cell's centre cannot reach
+        check_refused_target(exc, doc, files, grid, base)
+        return
     except (AntsFailedError, NoPathError):
         pytest.skip("no path for this random request")
     taut, vertex = docs["taut"], docs["shortcut"]

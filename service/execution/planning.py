@@ -8,7 +8,9 @@ the :class:`antpath.aco.ValidatedPlan` that :func:`plan_report` and the solver t
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import replace
 from typing import IO
 
 import numpy as np
@@ -18,17 +20,20 @@ from antpath.aco.errors import ACOError
 from antpath.aco.params import PARAMETERS, with_overrides
 from antpath.aco.planner import PAPER_AUTO_MAX_WALKS, paper_auto_walks
 from antpath.aco.problem import Problem, Settings, ValidatedPlan, validate
-from antpath.geometry.collision import World
+from antpath.geometry.collision import Certificate, World
 from antpath.geometry.grid import Grid
 from antpath.geometry.scene import Scene
 from antpath.report import PlanReport
 from antpath.request import PlanRequest
+from antpath.service.execution.timing import Timing, blended, trapezoid_times
 
 __all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walks",
            "check_auto_work", "plan_report", "solver_params", "validate_request"]
 
 #: The public names of the solver parameters a request may override (aco.params.PARAMETERS).
 PARAM_NAMES = tuple(spec.name for spec in PARAMETERS)
+#: Millimetres per scene unit of the scenes that state their units.
+MM_PER_SCENE_UNIT = {"m": 1000.0, "mm": 1.0}
 #: Most work of an auto plan's leg matrix: targets x free points (one Dijkstra per target;
 #: 1,000 targets on a 50^3 grid are 1.25e8, about half a minute on one core).
 MAX_MATRIX_WORK = 1_000_000_000
@@ -107,6 +112,33 @@ def check_auto_work(grid: Grid, request: PlanRequest, params: aco.Params, k: int
                            "matrix) or fewer targets, colonies or ants", field="preset")
 
 
+def with_units(checked: ValidatedPlan, units: str) -> ValidatedPlan:
+    """The plan's move-reduction settings for a scene's ``units``.
+
+    With units, the fewest moves write no segment under 1 mm that does not end at a target
+    and round the vertices they make to 1e-3 mm (what the programs write, so the certificate
+    covers the coordinates as written); unitless scenes keep the solver's defaults
+    (relative to the pitch, no rounding).
+    """
+    per = MM_PER_SCENE_UNIT.get(units)
+    if per is None:
+        return checked
+    return replace(checked, min_move=1.0 / per, quantum=1e-3 / per)
+
+
+def check_timing(request: PlanRequest) -> None:
+    """``tool_speed`` and ``tool_acceleration``: both or neither, each finite and ``> 0``."""
+    for name in ("tool_speed", "tool_acceleration", "move_tolerance", "trajectory"):
+        value = getattr(request, name)
+        if value is not None and not (isinstance(value, int | float)
+                                      and not isinstance(value, bool)
+                                      and math.isfinite(value) and value > 0):
+            raise ACOError(f"must be a finite number > 0, got {value!r}", field=name)
+    if (request.tool_speed is None) != (request.tool_acceleration is None):
+        missing = "tool_acceleration" if request.tool_acceleration is None else "tool_speed"
+        raise ACOError("the timing needs both tool_speed and tool_acceleration", field=missing)
+
+
 def validate_request(grid: Grid, request: PlanRequest, *,
                      max_ant_walks: int | None = None) -> ValidatedPlan:
     """Check a request against a grid, once: choices, parameters, every waypoint, the work.
@@ -127,10 +159,12 @@ def validate_request(grid: Grid, request: PlanRequest, *,
         parameter).
     """
     params = solver_params(request)
+    check_timing(request)
     checked = validate(grid, Problem(request_targets(grid, request), mode=request.mode,
                                      end=request.end, closed=request.closed),
                        Settings(preset=request.preset, params=params, smooth=request.smooth,
-                                smoothing=request.smoothing, taut_budget=request.taut_budget))
+                                smoothing=request.smoothing, taut_budget=request.taut_budget,
+                                move_tolerance=request.move_tolerance))
     if checked.mode == "auto":
         check_auto_work(grid, request, params, checked.k)
     if max_ant_walks is not None:
@@ -176,7 +210,16 @@ def plan_report(scene: Scene, grid: Grid, request: PlanRequest, *, world: World 
     """
     if request.seed is None:
         raise ValueError("plan_report needs a seeded request")
-    checked = validate_request(grid, request) if checked is None else checked
+    checked = with_units(validate_request(grid, request) if checked is None else checked,
+                         scene.units)
+    if request.trajectory is not None and scene.robot is None:
+        raise ACOError("a trajectory needs a robot (the scene's robot entry)",
+                       field="trajectory")
+    if request.objective == "time" and (scene.robot is None or request.mode != "auto"
+                                        or request.preset == "paper"):
+        raise ACOError("objective time orders the targets by the arm's travel time: it "
+                       "needs a robot (the scene's robot entry), mode auto and a preset "
+                       "other than paper", field="objective")
     if record is None:
         return _plan(scene, grid, request, checked, world, observer)
     from antpath.service.artifacts.recording import PlanRecorder
@@ -199,8 +242,12 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         arm = arm_for(scene, world)
         check_targets(arm, grid, checked, "points" if request.points is not None
                       else "waypoints")
+    order_cost = None
+    if request.objective == "time" and scene.robot is not None:
+        order_cost = travel_time_estimate(scene, checked, grid)
     result = aco.solve(grid, checked, segment_free=world.segments_free,
-                       rng=np.random.default_rng(request.seed), observer=observer)
+                       rng=np.random.default_rng(request.seed), observer=observer,
+                       order_cost=order_cost)
     cert = world.certify(result.waypoints)
     if not cert.safe:
         seg = cert.unsafe_segments[0]
@@ -214,9 +261,138 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         result, cert, arm_path, robot_checks = follow_or_replan(
             arm, scene, grid, world, checked, result, cert, seed=request.seed,
             field="points" if request.points is not None else "waypoints")
+    timing = trajectory = None
+    if arm_path is not None and scene.robot is not None:  # toppra on the arm's joint path
+        timing, trajectory = arm_timing(result, cert, scene, arm_path, request)
+    elif request.tool_speed is not None and request.tool_acceleration is not None:
+        timing = plan_timing(result, cert, scene, speed=request.tool_speed,
+                             acceleration=request.tool_acceleration)
     return PlanReport(result=result, certificate=cert, request=request, seed=request.seed,
                       scene_hash=scene.content_hash, seconds=time.perf_counter() - t0,
-                      robot=scene.robot, arm=arm_path, robot_checks=robot_checks)
+                      units=scene.units, timing=timing, trajectory=trajectory,
+                      robot=scene.robot, arm=arm_path,
+                      robot_checks=robot_checks)
+
+
+def _trapezoid(d: np.ndarray, v: float, a: float) -> np.ndarray:
+    """Seconds to move ``d`` (>= 0) from rest to rest at speed ``v``, acceleration ``a``."""
+    d = np.asarray(d, np.float64)
+    if not math.isfinite(v):
+        return np.zeros_like(d)
+    return np.where(d >= v * v / a, d / v + v / a, 2.0 * np.sqrt(d / a))
+
+
+def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # type: ignore[no-untyped-def]
+    """``objective="time"``: (K, K) leg lengths -> estimated seconds of each leg.
+
+    A leg's estimate is the larger of the TCP's rest-to-rest time over the leg's length
+    (``robot.tcp_speed``, at the slowest joint's acceleration) and the slowest joint's
+    rest-to-rest time between the targets' IK configurations (the tool in the requested
+    orientation, the pair of valid branches that moves least): the arm's joints, not the
+    tool's length, often decide how long a move takes.
+    """
+    from antpath.geometry.robot.kinematics import Kinematics
+
+    spec = scene.robot
+    assert spec is not None
+    model = spec.robot_model
+    vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
+    kin = Kinematics(model, tcp=spec.tcp)
+    xyz = (checked.exact if checked.exact is not None
+           else np.asarray(grid.points, np.float64)[checked.targets])
+    k = len(xyz)
+    poses = np.repeat(np.eye(4)[None], k, axis=0)
+    poses[:, :3, :3] = spec.tool_rotation
+    poses[:, :3, 3] = xyz
+    local = np.linalg.inv(spec.base)[None] @ poses
+    sol = kin.inverse(local)
+    q = np.where(sol.valid[..., None], sol.q, np.nan)             # (K, 8, 6)
+    if k * k * 64 > 4_000_000:  # many targets: each target's first valid branch only
+        first = np.argmax(sol.valid, axis=1)
+        q = q[np.arange(k), first][:, None, :]
+    # Strategy: every pair of targets, every pair of branches, the slowest joint at once
+    dq = np.abs(q[:, None, :, None, :] - q[None, :, None, :, :])   # (K, K, b, b, 6)
+    tj = np.stack([_trapezoid(np.nan_to_num(dq[..., j]), vel[j], acc[j]) for j in range(6)],
+                  axis=-1)
+    tj = np.where(np.isfinite(dq).all(axis=-1, keepdims=True), tj, np.inf)
+    joint_t = tj.max(axis=-1).min(axis=(2, 3))                     # (K, K)
+    tcp = math.inf if spec.tcp_speed is None else float(spec.tcp_speed)
+    a_min = float(np.min(acc))
+
+    def cost(lengths: np.ndarray) -> np.ndarray:
+        tool_t = _trapezoid(np.asarray(lengths, np.float64), tcp, a_min)
+        out = np.maximum(tool_t, np.where(np.isfinite(joint_t), joint_t, 0.0))
+        np.fill_diagonal(out, 0.0)
+        return np.where(np.isfinite(lengths), out, np.inf)
+
+    return cost
+
+
+#: Most samples of a trajectory (``--trajectory DT``).
+MAX_TRAJECTORY_SAMPLES = 1_000_000
+
+
+def arm_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, arm_path: object,
+               request: PlanRequest) -> tuple[Timing | None, tuple[np.ndarray, np.ndarray] | None]:
+    """The arm's time-optimal timing (:mod:`.robot_timing`) and, when asked, its trajectory.
+
+    Limits: the model's joint velocities and accelerations (KHI's ``joint_limits.yaml``), the
+    TCP speed capped by ``robot.tcp_speed`` (or the request's ``tool_speed``). No timing
+    when the model has no limits.
+    """
+    from antpath.geometry.robot.kinematics import Kinematics
+    from antpath.service.execution.robot_timing import joint_path, time_optimal
+
+    spec = scene.robot
+    assert spec is not None
+    model = spec.robot_model
+    vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
+    if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
+        return None, None
+    kin = Kinematics(model, tcp=spec.tcp)
+    flags = [tuple(bool(v) for v in f) for f in np.asarray(arm_path.flags)]  # type: ignore[attr-defined]
+    path = joint_path(kin, np.asarray(arm_path.joints), flags,  # type: ignore[attr-defined,arg-type]
+                      [str(m) for m in arm_path.motions])  # type: ignore[attr-defined]
+    go = blended(result.waypoints, np.asarray(cert.waypoint_clearance, np.float64),
+                 leg_ends(result), margin=float(scene.safety_margin), minimum=1e-3)
+    cap = spec.tcp_speed if spec.tcp_speed is not None else request.tool_speed
+    timed = time_optimal(path, ~go, velocity=vel, acceleration=acc, tcp_speed=cap)
+    if request.trajectory is None:
+        return timed.timing, None
+    samples = timed.timing.cycle_time_s / request.trajectory + 1
+    if samples > MAX_TRAJECTORY_SAMPLES:
+        raise ACOError(f"a trajectory every {request.trajectory:g} s over the cycle of "
+                       f"{timed.timing.cycle_time_s:.3f} s is {samples:,.0f} samples; the limit "
+                       f"is {MAX_TRAJECTORY_SAMPLES:,}", field="trajectory")
+    return timed.timing, timed.sample(request.trajectory)
+
+
+def leg_ends(result: aco.PlanResult) -> np.ndarray:
+    """(P,) bool: True at the vertices of ``result.waypoints`` that are targets (leg ends)."""
+    n = len(result.waypoints)
+    mask = np.zeros(n, bool)
+    if n:
+        mask[0] = mask[-1] = True
+    at = 0
+    for leg in result.legs:
+        at += max(len(leg.waypoints) - 1, 0)
+        if at < n:
+            mask[at] = True
+    return mask
+
+
+def plan_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, *, speed: float,
+                acceleration: float) -> Timing:
+    """The tool's trapezoidal timing of a certified path (:mod:`.timing`).
+
+    It stops at the targets and at every corner where no blend fits: with units, a blend
+    of at least 1 mm (Kawasaki AS's tightest) beyond the safety margin; unitless, any.
+    """
+    per = MM_PER_SCENE_UNIT.get(scene.units)
+    minimum = 1.0 / per if per is not None else 1e-12
+    go = blended(result.waypoints, np.asarray(cert.waypoint_clearance, np.float64),
+                 leg_ends(result), margin=float(scene.safety_margin), minimum=minimum)
+    return trapezoid_times(result.waypoints, ~go, speed=speed, acceleration=acceleration)
 
 
 class Tee:

@@ -257,7 +257,10 @@ class SceneIn(_In):
     tool: ToolIn | None = None
     connectivity: Literal["26", "18", "6", "paper"] = "26"
     safety_margin: NonNeg | None = Field(
-        None, description="clearance kept beyond the tool (default 0; see scene-format.md)")
+        None, description="clearance kept beyond the tool (default 0, or 10 mm with units; "
+                          "see scene-format.md)")
+    units: Literal["m", "mm"] | None = Field(
+        None, description="the scene's length unit (absent: unitless, as the paper)")
     obstacles: Annotated[list[ObstacleIn], Field(max_length=MAX_OBSTACLES)] = []
     robot: RobotEntryIn | None = Field(None, description="the arm carrying the tool "
                                                          "(docs/robot.md); absent: the tool "
@@ -373,6 +376,8 @@ def _request_field(f: RequestField) -> tuple[Any, Any]:
         kind = StrictBool
     elif f.kind == "optional-bool":
         kind = StrictBool | None
+    elif f.kind == "float":  # optional, > 0
+        kind = Annotated[float, Field(gt=0, allow_inf_nan=False)] | None
     else:  # int, optional
         kind = Annotated[int, Field(ge=f.low, le=f.high)] | None
     return (kind, Field(f.default, description=f.help))

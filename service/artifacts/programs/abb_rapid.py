@@ -18,6 +18,7 @@ from antpath.service.artifacts.programs.common import (
     chunks,
     fmt,
     header_lines,
+    rapid_confdata,
     sanitise,
 )
 
@@ -58,9 +59,12 @@ def zone(blend: float) -> tuple[str, float]:
 def robtarget(motion: Motion, move: Move) -> str:
     """The move's RAPID robtarget: mm, the unit quaternion, configuration 0, no axes."""
     x, y, z = move.position
-    q = motion.quaternion_wxyz
+    q = motion.quaternion_at(move)
+    conf = "0,0,0,0"
+    if move.config is not None and move.joints is not None:
+        conf = ",".join(str(c) for c in rapid_confdata(move.joints, move.config))
     return (f"[[{fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)}],[{','.join(fmt(v, 8) for v in q)}],"
-            f"[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]")
+            f"[{conf}],[9E9,9E9,9E9,9E9,9E9,9E9]]")
 
 
 def _move_lines(motion: Motion, idx: range, speed: str) -> list[str]:
@@ -71,7 +75,13 @@ def _move_lines(motion: Motion, idx: range, speed: str) -> list[str]:
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "MoveJ" if m.kind == "joint" else "MoveL"
-        out.append(f"    {verb} {robtarget(motion, m)}, {speed}, {zname}, tool0 \\WObj:=wobj0;"
+        own = speed if m.speed is None else f"[{fmt(m.speed, 1)},500,5000,1000]"
+        if m.joints is not None and m.kind == "joint" and i > 0:  # a planned joint motion
+            out.append(f"    MoveAbsJ [[{','.join(fmt(v, 4) for v in m.joints)}],"
+                       f"[9E9,9E9,9E9,9E9,9E9,9E9]]\\NoEOffs, {own}, {zname}, tool0;"
+                       f" ! {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
+            continue
+        out.append(f"    {verb} {robtarget(motion, m)}, {own}, {zname}, tool0 \\WObj:=wobj0;"
                    f" ! {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
     return out
 
@@ -81,7 +91,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     pages = chunks(len(motion.moves), PAGE_MOVES)
     name = program_name(motion.name, len(pages))
     lines = [f"MODULE MOD_{name}"]
-    lines += [f"  ! {h}" for h in header_lines(motion)]
+    lines += [f"  ! {h}" for h in header_lines(
+        motion, written=[zone(m.blend)[1] for m in motion.moves])]
     lines.append("  ! tool0/wobj0: replace by the tool and work object the plan was made for")
     if float(motion.speed) in SPEEDS:
         speed = f"v{int(motion.speed)}"
@@ -92,7 +103,9 @@ def render(motion: Motion) -> list[ProgramFile]:
     if motion.home is not None:
         home = ("    MoveAbsJ [[" + ",".join(fmt(v, 4) for v in motion.home)
                 + "],[9E9,9E9,9E9,9E9,9E9,9E9]]\\NoEOffs, " + speed + ", fine, tool0; ! home")
-    lines += ["", f"  PROC {name}()", "    ConfL \\Off;"]
+    # a robot plan's robtargets carry the planned branch (confdata): the controller keeps it
+    confs = ["    ConfJ \\On;", "    ConfL \\On;"] if motion.robot else ["    ConfL \\Off;"]
+    lines += ["", f"  PROC {name}()", *confs]
     if home:
         lines.append(home)
     if len(pages) == 1:

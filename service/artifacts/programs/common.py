@@ -38,8 +38,13 @@ if TYPE_CHECKING:  # scipy is imported where a program is made, not by ``antpath
 
 from antpath.service.errors import UserError
 
-#: Scene units are metres; programs use millimetres.
-MM_PER_UNIT = 1000.0
+#: Millimetres in one scene unit: programs use millimetres (URScript metres), the scene says
+#: its units (``"m"``, ``"mm"``); a unitless plan is read as metres only when the user says so.
+MM_PER = {"m": 1000.0, "mm": 1.0}
+#: What a plan without units is read as by the library and the API (``antpath export``
+#: refuses it without ``--units``).
+LEGACY_UNITS = "m"
+MM_PER_UNIT = MM_PER[LEGACY_UNITS]
 #: Subtracted from every clearance before it bounds a blend (mm): covers the rounding of the
 #: written coordinates (< 1e-3 mm) and python-fcl's distance tolerance.
 CLEARANCE_MARGIN_MM = 0.01
@@ -60,7 +65,9 @@ class ProgramOptions:
     ``(x, y, z, rx, ry, rz)``, position in scene units (metres), angles as ``orientation``;
     ``speed`` mm/s; ``blend`` the requested corner blend in mm (capped per corner);
     ``approach`` the motion type of the first move (``"linear"`` or ``"joint"``); ``home``
-    six joint angles in degrees visited first and last (a joint move), or None.
+    six joint angles in degrees visited first and last (a joint move), or None; ``units``
+    the length unit of a plan whose scene says none (``"m"`` or ``"mm"``; None: the plan's
+    own, or metres for a unitless plan; a plan with units must agree).
     """
 
     name: str = "antpath"
@@ -70,6 +77,7 @@ class ProgramOptions:
     blend: float = DEFAULT_BLEND
     approach: str = "linear"
     home: tuple[float, ...] | None = None
+    units: str | None = None
 
     def validated(self) -> ProgramOptions:
         """Raise :class:`UserError` naming the option unless every value is usable."""
@@ -91,6 +99,8 @@ class ProgramOptions:
                             field="approach")
         if not isinstance(self.name, str):
             raise UserError("must be a string", field="name")
+        if self.units is not None and self.units not in MM_PER:
+            raise UserError(f'must be "m" or "mm", got {self.units!r}', field="units")
         return self
 
 
@@ -122,7 +132,8 @@ class Move:
 
     ``position`` mm; ``blend`` mm (0 = stop exactly there); ``clearance`` mm (the
     certified clearance of the tool at this vertex, None if unknown); ``target`` True for
-    the plan's own waypoints (leg ends), ``kind`` ``"linear"`` or ``"joint"``.
+    the plan's own waypoints (leg ends), ``kind`` ``"linear"`` or ``"joint"``; ``speed`` the
+    move's own speed (mm/s) from the plan's timing, or None.
     """
 
     position: tuple[float, float, float]
@@ -130,6 +141,14 @@ class Move:
     clearance: float | None
     target: bool
     kind: str = "linear"
+    #: mm/s of the move arriving here when the plan's timing sets one (at most the user's
+    #: speed); None: the program's speed
+    speed: float | None = None
+    #: a robot plan: the tool's orientation here in the robot's frame (the spin turns it
+    #: about the tool's z), the arm's joints (degrees) and its branch flags (front, up, flip)
+    rotation: Rotation | None = field(default=None, compare=False)
+    joints: tuple[float, ...] | None = None
+    config: tuple[bool, bool, bool] | None = None
 
 
 @dataclass(frozen=True)
@@ -143,15 +162,35 @@ class Motion:
     requested_blend: float                         # mm
     home: tuple[float, ...] | None
     source: str                                    # one line saying where the plan came from
+    units: str = LEGACY_UNITS                      # the plan's length unit ("m", "mm")
+    #: how the units were known: "scene" (the plan says), "option" (the user), "assumed"
+    units_from: str = "scene"
+
+    def rotation_at(self, move: Move) -> Rotation:
+        """The tool's orientation at ``move`` (its own with a robot's spin, else the plan's)."""
+        return self.rotation if move.rotation is None else move.rotation
+
+    def quaternion_at(self, move: Move) -> tuple[float, float, float, float]:
+        """The orientation at ``move`` as a unit quaternion ``(w, x, y, z)``, ``w >= 0``."""
+        return _wxyz(self.rotation_at(move))
+
+    @property
+    def robot(self) -> bool:
+        """Whether the plan is an arm's: every move has its joints and branch."""
+        return bool(self.moves) and all(m.joints is not None for m in self.moves)
 
     @property
     def quaternion_wxyz(self) -> tuple[float, float, float, float]:
         """The orientation as a unit quaternion ``(w, x, y, z)`` with ``w >= 0``."""
-        x, y, z, w = self.rotation.as_quat()
-        q = np.array([w, x, y, z])
-        if q[0] < 0 or (q[0] == 0 and next(v for v in q if v != 0) < 0):
-            q = -q
-        return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+        return _wxyz(self.rotation)
+
+
+def _wxyz(rotation: Rotation) -> tuple[float, float, float, float]:
+    x, y, z, w = rotation.as_quat()
+    q = np.array([w, x, y, z])
+    if q[0] < 0 or (q[0] == 0 and next(v for v in q if v != 0) < 0):
+        q = -q
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
 
 @dataclass(frozen=True)
@@ -220,15 +259,31 @@ def plan_result(doc: Any) -> Mapping[str, Any]:
 def target_mask(doc: Mapping[str, Any], n: int) -> np.ndarray:
     """True at the path vertices that are the plan's own waypoints (leg ends).
 
-    The legs are joined in order; each leg ends at its last grid point, which is a vertex
-    of the final path, found by walking the path's point numbers forward.
+    The legs are joined in order, so leg ``l`` ends where the path's running length reaches
+    the sum of the first ``l + 1`` legs' lengths (each leg's length is the sum of its own
+    segments, the same segments the path is made of): the vertex whose running length is
+    nearest. Documents without leg lengths: each leg ends at its last grid point, found by
+    walking the path's point numbers forward.
     """
     mask = np.zeros(n, bool)
     if n:
         mask[0] = mask[-1] = True
-    pts = doc.get("points")
     legs = doc.get("legs")
-    if not isinstance(pts, list) or len(pts) != n or not isinstance(legs, list):
+    if not isinstance(legs, list):
+        return mask
+    lengths = [leg.get("length") if isinstance(leg, Mapping) else None for leg in legs]
+    if n >= 2 and lengths and all(isinstance(x, int | float) for x in lengths):
+        xyz = np.asarray(doc["waypoints"], np.float64).reshape(-1, 3)
+        run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+        pos = 0
+        for end in np.cumsum(np.asarray(lengths, np.float64))[:-1]:
+            # the first vertex at the nearest running length after the previous leg's end
+            k = pos + 1 + int(np.argmin(np.abs(run[pos + 1:] - end)))
+            mask[k] = True
+            pos = k
+        return mask
+    pts = doc.get("points")
+    if not isinstance(pts, list) or len(pts) != n:
         return mask
     pos = 0
     for leg in legs:
@@ -245,7 +300,7 @@ def target_mask(doc: Mapping[str, Any], n: int) -> np.ndarray:
 
 
 def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets: np.ndarray,
-                requested: float) -> np.ndarray:
+                requested: float, *, margin_mm: float = 0.0) -> np.ndarray:
     """The largest blend per vertex that keeps the rounded corner inside the clearance.
 
     Parameters
@@ -258,11 +313,15 @@ def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets:
         Vertices where the tool must arrive exactly (blend 0): the plan's waypoints.
     requested : float
         The blend asked for (mm).
+    margin_mm : float
+        The plan's safety margin (mm): the rounded corner keeps it too, so only the
+        clearance beyond it is spent.
 
     Returns
     -------
     (P,) float64
-        ``min(requested, clearance - CLEARANCE_MARGIN_MM, half of either adjacent leg)``
+        ``min(requested, clearance - margin_mm - CLEARANCE_MARGIN_MM, half of either
+        adjacent leg)``
         at interior corners, 0 at targets, at unknown clearance and at the ends. Half a
         leg: two corners' blend zones never overlap, so each corner's rounding stays in
         its own ball.
@@ -278,8 +337,88 @@ def safe_blends(points_mm: np.ndarray, clearance_mm: np.ndarray | None, targets:
     for i in range(1, n - 1):
         if targets[i] or not np.isfinite(clear[i]):
             continue
-        r = min(requested, clear[i] - CLEARANCE_MARGIN_MM, seg[i - 1] / 2, seg[i] / 2)
+        r = min(requested, clear[i] - margin_mm - CLEARANCE_MARGIN_MM, seg[i - 1] / 2,
+                seg[i] / 2)
         out[i] = max(r, 0.0)
+    return out
+
+
+def robot_block(result: Mapping[str, Any], n: int) -> dict[str, Any] | None:
+    """A robot plan's arm block ready for the programs (None without a usable one).
+
+    ``base``: ``(t (3,), R)`` the robot's base in the scene; ``joints``: per vertex the
+    joints in degrees; ``config``: per vertex ``(front, up, flip)``; ``motions``: per
+    segment ``"linear"`` or ``"joint"``; ``spins``: per vertex the turn about the tool's z.
+    """
+    robot, joints = result.get("robot"), result.get("joints")
+    conf, motions = result.get("configuration"), result.get("motions")
+    if not (isinstance(robot, Mapping) and isinstance(joints, list) and len(joints) == n
+            and isinstance(conf, list) and len(conf) == n and isinstance(motions, list)
+            and len(motions) == max(n - 1, 0)):
+        return None
+    from scipy.spatial.transform import Rotation
+
+    base = np.asarray(robot.get("base", np.eye(4)), np.float64).reshape(4, 4)
+    q = np.degrees(np.asarray(joints, np.float64).reshape(n, -1))
+    spin = result.get("spin_deg")
+    spins = np.asarray(spin if isinstance(spin, list) and len(spin) == n else [0.0] * n,
+                       np.float64)
+    return {"base": (base[:3, 3], Rotation.from_matrix(base[:3, :3])),
+            "joints": [tuple(float(v) for v in row) for row in q],
+            "config": [(bool(c.get("shoulder")), bool(c.get("elbow")), bool(c.get("wrist")))
+                       for c in conf],
+            "motions": [str(m) for m in motions],
+            "spins": [Rotation.from_euler("z", float(s), degrees=True) for s in spins]}
+
+
+def plan_units(result: Mapping[str, Any], options: ProgramOptions) -> tuple[str, str]:
+    """The plan's length unit and how it is known (``"scene"``, ``"option"``, ``"assumed"``).
+
+    Raises
+    ------
+    UserError
+        The plan's own units and ``options.units`` disagree, or the plan's are not m/mm.
+    """
+    own = result.get("units")
+    if own is not None and own not in MM_PER:
+        raise UserError(f'must be "m" or "mm", got {own!r}', field="plan.units")
+    if own is not None:
+        if options.units is not None and options.units != own:
+            raise UserError(f"the plan's scene is in {own}; --units {options.units} "
+                            "contradicts it", field="units")
+        return str(own), "scene"
+    if options.units is not None:
+        return options.units, "option"
+    return LEGACY_UNITS, "assumed"
+
+
+def move_speeds(result: Mapping[str, Any], per: float, cap: float) -> list[float | None]:
+    """Per vertex, the speed (mm/s) of the move arriving there from the plan's ``timing``.
+
+    Between two stops the timing runs one trapezoidal profile; a controller is programmed
+    with its cruise speed: the fastest mean speed of the run's segments, at most ``cap``
+    (the user's ``--speed``) and at least the slowest speed a program accepts. None
+    everywhere without a usable timing (the program's speed then).
+    """
+    xyz = np.asarray(result["waypoints"], np.float64).reshape(-1, 3)
+    n = len(xyz)
+    timing = result.get("timing")
+    none: list[float | None] = [None] * n
+    if not isinstance(timing, Mapping):
+        return none
+    times, stops = timing.get("segment_times_s"), timing.get("stops")
+    if not isinstance(times, list) or len(times) != n - 1 or not isinstance(stops, list):
+        return none
+    seg = np.linalg.norm(np.diff(xyz, axis=0), axis=1) * per
+    t = np.asarray(times, np.float64)
+    mean = np.divide(seg, t, out=np.zeros_like(seg), where=t > 0)
+    at = sorted({0, n - 1, *(int(s) for s in stops if 0 <= int(s) < n)})
+    out = none.copy()
+    for s, e in zip(at[:-1], at[1:], strict=True):
+        top = float(mean[s:e].max()) if e > s else 0.0
+        v = min(max(top, SPEED_RANGE[0]), cap) if top > 0 else cap
+        for i in range(s + 1, e + 1):
+            out[i] = v
     return out
 
 
@@ -287,35 +426,105 @@ def prepare(doc: Any, options: ProgramOptions, *, source: str = "plan") -> Motio
     """A finished plan's result and the user's options -> the :class:`Motion` to write."""
     options = options.validated()
     result = plan_result(doc)
+    units, units_from = plan_units(result, options)
+    per = MM_PER[units]
     scene = np.asarray(result["waypoints"], np.float64).reshape(-1, 3)
     n = len(scene)
     clearance = None
     raw = result.get("waypoint_clearance")
     if isinstance(raw, list) and len(raw) == n:
-        clearance = np.array([np.nan if c is None else float(c) for c in raw]) * MM_PER_UNIT
+        clearance = np.array([np.nan if c is None else float(c) for c in raw]) * per
     tool = rotation_xyz(options.orientation)
-    if options.base is not None:
+    arm = robot_block(result, n)
+    if options.base is None and arm is not None:  # the plan's own robot base
+        base_t, base_r = arm["base"]
+        local = base_r.inv().apply(scene - base_t)
+        rotation = base_r.inv() * tool
+    elif options.base is not None:
         b = np.asarray(options.base, np.float64)
         base_rot = rotation_xyz(b[3:].tolist())
         local = base_rot.inv().apply(scene - b[:3])
         rotation = base_rot.inv() * tool
     else:
         local, rotation = scene.copy(), tool
-    mm = local * MM_PER_UNIT
+    mm = local * per
     targets = target_mask(result, n)
-    blends = safe_blends(mm, clearance, targets, float(options.blend))
+    margin = result.get("safety_margin")
+    margin_mm = float(margin) * per if isinstance(margin, int | float) else 0.0
+    blends = safe_blends(mm, clearance, targets, float(options.blend), margin_mm=margin_mm)
+    speeds = move_speeds(result, per, float(options.speed))
     moves = []
     for i in range(n):
         kind = "joint" if i == 0 and options.approach == "joint" else "linear"
+        extra: dict[str, Any] = {}
+        if arm is not None:
+            # into the planned branch by a joint move first; then the plan's own motions
+            kind = "joint" if i == 0 or arm["motions"][i - 1] == "joint" else "linear"
+            extra = {"rotation": rotation * arm["spins"][i], "joints": arm["joints"][i],
+                     "config": arm["config"][i]}
         moves.append(Move(position=(float(mm[i, 0]), float(mm[i, 1]), float(mm[i, 2])),
                           blend=float(blends[i]),
                           clearance=None if clearance is None or not np.isfinite(clearance[i])
                           else float(clearance[i]),
-                          target=bool(targets[i]), kind=kind))
+                          target=bool(targets[i]), kind=kind, speed=speeds[i], **extra))
     return Motion(name=options.name, moves=tuple(moves), rotation=rotation,
                   speed=float(options.speed), requested_blend=float(options.blend),
                   home=None if options.home is None else tuple(float(v) for v in options.home),
-                  source=source)
+                  source=source, units=units, units_from=units_from)
+
+
+# ----------------------------------------------------------------------------- configuration
+# The arm's branch flags (docs/robot.md: front, up, flip) and joints written in each vendor's
+# configuration words. The mapping follows antpath's flag definitions: front = the wrist
+# centre in front of axis 1, up = the elbow up, flip = sin(q5) < 0; the joint angles are the
+# URDF's (the built-in KHI models: the controllers' own axis directions).
+
+
+def kuka_status(config: tuple[bool, bool, bool]) -> int:
+    """KRL ``S`` of a branch ``(front, up, flip)``.
+
+    Bit 0 the wrist centre behind axis 1 (overhead), bit 1 the elbow down, bit 2 the wrist
+    flipped (A5 negative).
+    """
+    front, up, flip = config
+    return (0 if front else 1) | (0 if up else 2) | (4 if flip else 0)
+
+
+def kuka_turn(joints_deg: Sequence[float]) -> int:
+    """KRL ``T``: bit k set when axis k+1 is negative."""
+    return sum(1 << k for k, q in enumerate(joints_deg) if q < 0)
+
+
+def quadrant(q_deg: float) -> int:
+    """RAPID's quadrant of an axis: ``floor(q / 90)``."""
+    return math.floor(q_deg / 90.0)
+
+
+def rapid_confdata(joints_deg: Sequence[float],
+                   config: tuple[bool, bool, bool]) -> tuple[int, int, int, int]:
+    """RAPID ``[cf1, cf4, cf6, cfx]`` of joints (degrees) and a branch.
+
+    The quadrants of axes 1, 4, 6 and ``cfx`` = 4 (the wrist centre behind axis 1) + 2
+    (behind the lower arm: elbow down) + 1 (axis 5 negative).
+    """
+    front, up, flip = config
+    cfx = (0 if front else 4) + (0 if up else 2) + (1 if flip else 0)
+    return (quadrant(joints_deg[0]), quadrant(joints_deg[3]), quadrant(joints_deg[5]), cfx)
+
+
+def turn(q_deg: float) -> int:
+    """Fanuc's turn number of an axis: 0 within [-180, 180), +-1 a turn beyond."""
+    return math.floor((q_deg + 180.0) / 360.0)
+
+
+def fanuc_config(joints_deg: Sequence[float] | None,
+                 config: tuple[bool, bool, bool] | None) -> str:
+    """Fanuc ``CONFIG``: ``'F|N U|D T|B, t1, t4, t6'`` (``'N U T, 0, 0, 0'`` without a robot)."""
+    if joints_deg is None or config is None:
+        return "N U T, 0, 0, 0"
+    front, up, flip = config
+    return (f"{'F' if flip else 'N'} {'U' if up else 'D'} {'T' if front else 'B'}, "
+            f"{turn(joints_deg[0])}, {turn(joints_deg[3])}, {turn(joints_deg[5])}")
 
 
 # ----------------------------------------------------------------------------- names
@@ -361,13 +570,27 @@ def chunks(n: int, size: int | None) -> list[range]:
     return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
-def header_lines(motion: Motion) -> list[str]:
-    """The comment lines every program starts with (without the comment marker)."""
-    blended = sum(1 for m in motion.moves if m.blend > 0)
+def header_lines(motion: Motion, *, unit: str = "mm",
+                 written: Sequence[float] | None = None) -> list[str]:
+    """The comment lines every program starts with (without the comment marker).
+
+    ``unit`` is the unit the dialect writes positions in (``"mm"``; URScript ``"m"``);
+    ``written`` the blend (mm) the dialect writes at each move (its rounding, its smallest
+    zone): the header counts those, the corners that really get one.
+    """
+    blends = [m.blend for m in motion.moves] if written is None else list(written)
+    blended = sum(1 for b in blends if b > 0)
+    said = {"scene": f"the plan's scene is in {motion.units}",
+            "option": f"the plan has no units: read as {motion.units} (--units)",
+            "assumed": f"the plan has no units: read as {motion.units}"}[motion.units_from]
+    timed = [m.speed for m in motion.moves if m.speed is not None]
+    speeds = ([f"per-move speeds from the plan's timing: {fmt(min(timed), 1)} to "
+               f"{fmt(max(timed), 1)} mm/s (at most the speed)"] if timed else [])
     return [
         f"generated by antpath from {motion.source}",
+        *speeds,
         f"{len(motion.moves)} moves, speed {fmt(motion.speed, 1)} mm/s, requested blend "
-        f"{fmt(motion.requested_blend, 2)} mm (safe blend > 0 at {blended} corners)",
+        f"{fmt(motion.requested_blend, 2)} mm (blended at {blended} corners as written)",
         "blends are capped by the certified clearance at each corner; targets stop exactly",
-        "positions: tool centre point in the robot base frame, mm",
+        f"positions: tool centre point in the robot base frame, {unit} ({said})",
     ]

@@ -43,7 +43,7 @@ def program_name(name: str, pages: int = 1) -> str:
 
 def trans(motion: Motion, move: Move) -> str:
     """The move's AS ``TRANS(x,y,z,o,a,t)``: mm and Z-Y-Z Euler degrees."""
-    o, a, t = euler(motion.rotation, "ZYZ")
+    o, a, t = euler(motion.rotation_at(move), "ZYZ")
     x, y, z = move.position
     return (f"TRANS({fmt(x, 3)},{fmt(y, 3)},{fmt(z, 3)},{fmt(o, 4)},{fmt(a, 4)},"
             f"{fmt(t, 4)})")
@@ -66,8 +66,13 @@ def _move_lines(motion: Motion, idx: range) -> list[str]:
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
         verb = "JMOVE" if m.kind == "joint" else "LMOVE"
         out.append(f"  {acc}")
-        out.append(f"  {verb} {trans(motion, m)} ; {i + 1} {what}, blend {fmt(used, 1)} mm"
-                   f"{clear}")
+        if m.speed is not None and m.speed != motion.speed:  # SPEED without ALWAYS: this move
+            out.append(f"  SPEED {fmt(m.speed, 1)} MM/S")
+        # a robot plan's joint moves go to the planned joints (the precision point #[...]:
+        # the first one puts the arm on the planned branch; LMOVEs keep it)
+        where = (f"#[{','.join(fmt(v, 4) for v in m.joints)}]"
+                 if m.kind == "joint" and m.joints is not None else trans(motion, m))
+        out.append(f"  {verb} {where} ; {i + 1} {what}, blend {fmt(used, 1)} mm{clear}")
     return out
 
 
@@ -79,7 +84,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     if motion.home is not None:
         home = "  JMOVE #[" + ",".join(fmt(v, 4) for v in motion.home) + "] ; home"
     lines = [f".PROGRAM {name}()"]
-    lines += [f"  ; {h}" for h in header_lines(motion)]
+    lines += [f"  ; {h}" for h in header_lines(
+        motion, written=[accuracy(m)[1] for m in motion.moves])]
     lines += [f"  SPEED {fmt(motion.speed, 1)} MM/S ALWAYS", "  ACCURACY 1 ALWAYS"]
     if home:
         lines += ["  ACCURACY 1 FINE", home]

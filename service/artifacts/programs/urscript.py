@@ -40,7 +40,7 @@ def program_name(name: str, pages: int = 1) -> str:
 
 def pose(motion: Motion, move: Move) -> str:
     """The move's URScript pose ``p[x, y, z, rx, ry, rz]``: metres and a rotation vector."""
-    rv = motion.rotation.as_rotvec()
+    rv = motion.rotation_at(move).as_rotvec()
     x, y, z = (v / 1000.0 for v in move.position)
     return "p[" + ", ".join(fmt(v, 7) for v in (x, y, z, *rv)) + "]"
 
@@ -50,7 +50,8 @@ def render(motion: Motion) -> list[ProgramFile]:
     name = program_name(motion.name)
     v = fmt(motion.speed / 1000.0, 4)
     lines = [f"def {name}():"]
-    lines += [f"  # {h}" for h in header_lines(motion)]
+    lines += [f"  # {h}" for h in header_lines(
+        motion, unit="m", written=[floor_to(m.blend, 0.01) for m in motion.moves])]
     home = None
     if motion.home is not None:
         home = ("  movej([" + ", ".join(fmt(math.radians(j), 7) for j in motion.home)
@@ -60,10 +61,14 @@ def render(motion: Motion) -> list[ProgramFile]:
         r = floor_to(m.blend, 0.01) / 1000.0
         what = "target" if m.target else "corner"
         clear = "" if m.clearance is None else f", clearance {fmt(m.clearance, 2)} mm"
-        if m.kind == "joint":
+        if m.kind == "joint" and m.joints is not None:  # the planned joints (radians)
+            q = "[" + ", ".join(fmt(math.radians(j), 7) for j in m.joints) + "]"
+            call = f"movej({q}, a={JOINT_ACCEL}, v={JOINT_SPEED}, r={fmt(r, 5)})"
+        elif m.kind == "joint":
             call = f"movej({pose(motion, m)}, a={JOINT_ACCEL}, v={JOINT_SPEED}, r={fmt(r, 5)})"
         else:
-            call = f"movel({pose(motion, m)}, a={ACCEL}, v={v}, r={fmt(r, 5)})"
+            own = v if m.speed is None else fmt(m.speed / 1000.0, 4)
+            call = f"movel({pose(motion, m)}, a={ACCEL}, v={own}, r={fmt(r, 5)})"
         lines.append(f"  {call}  # {i + 1} {what}, blend {fmt(r * 1000, 2)} mm{clear}")
     if home:
         lines.append(home)

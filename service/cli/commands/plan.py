@@ -45,6 +45,20 @@ def whole_number(lo: int, hi: int) -> Callable[[str], int]:
     return parse
 
 
+def positive_number(text: str) -> float:
+    """An argparse ``type``: a finite number ``> 0`` (a one-line error otherwise)."""
+    try:
+        value = float(text.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{value:g} is not a finite number > 0")
+    return value
+
+
+positive_number.__name__ = "positive number"
+
+
 def add_scheduler_argument(p: argparse.ArgumentParser, *, what: str = "run") -> None:
     """``--scheduler``: the Dask cluster a command runs on (sweep, batch, serve)."""
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT|local:N",
@@ -167,6 +181,9 @@ def add_request_arguments(p: argparse.ArgumentParser) -> None:
             p.add_argument(f.cli, action="store_true", help=text)
         elif f.kind == "optional-bool":
             p.add_argument(f.cli, action=argparse.BooleanOptionalAction, default=None,
+                           help=text)
+        elif f.kind == "float":
+            p.add_argument(f.cli, type=positive_number, default=None, metavar="X",
                            help=text)
         elif f.kind == "int":
             assert f.low is not None and f.high is not None
@@ -377,15 +394,25 @@ def _recorded_plan(scene: Any, grid: Any, request: PlanRequest, checked: Any, wo
 
 
 def print_summary(result: Mapping[str, Any]) -> None:
-    """The table for people: waypoints numbered from 1, points (#) as in the paper."""
-    print(f"{'leg':>8} {'length':>10} {'grid':>10} {'optimum':>10} {'gap':>8}")
+    """The table for people: waypoints numbered from 1, points (#) as in the paper.
+
+    Lengths, clearances and coordinates are in the scene's ``units`` (said in the header and
+    after every total; a unitless scene says nothing).
+    """
+    units = str(result.get("units") or "")
+    unit = f" {units}" if units else ""
+    head = f"length {units}" if units else "length"
+    clear = result.get("min_clearance")
+    print(f"{'leg':>8} {head:>10} {'grid':>10} {'optimum':>10} {'gap':>8}")
     for leg in result["legs"]:
         a, b = waypoint_number(leg["from"]), waypoint_number(leg["to"])
         print(f"{a:>3}->{b:<4} {leg['length']:>10.4f} "
               f"{leg['grid_length']:>10.4f} {leg['optimum']:>10.4f} {leg['gap'] * 100:>7.2f}%")
     print(f"order {order_text(result['order'], closed=bool(result.get('closed')))}  "
-          f"length {fmt_length(result['length'])}  (grid {fmt_length(result['grid_length'])})"
-          f"  seed {result['seed']}  min clearance {fmt_clearance(result.get('min_clearance'))}")
+          f"length {fmt_length(result['length'])}{unit}  (grid "
+          f"{fmt_length(result['grid_length'])}{unit})  seed {result['seed']}  min clearance "
+          f"{fmt_clearance(clear)}{unit if clear is not None else ''}"
+          + (f" (margin {result['safety_margin']:g}{unit})" if result.get("safety_margin") else ""))
     print("(waypoints numbered from 1 in the order given; #N = movement point N)")
     if result.get("recording"):
         print(f"recording: {result['recording']}")
@@ -401,7 +428,8 @@ def print_summary(result: Mapping[str, Any]) -> None:
               f"samples in {checks.get('seconds', 0.0):.2f} s"
               + (f", legs planned again: {checks['replanned_legs']}"
                  if checks.get("replanned_legs") else ""))
-        print("path (joints in degrees, spin in degrees):")
+        print(f"path ({units}; joints in degrees, spin in degrees):" if units else
+              "path (joints in degrees, spin in degrees):")
         for (x, y, z), n, q, c, sp in zip(result["waypoints"], result["points"], joints,
                                           result["configuration"], result["spin_deg"],
                                           strict=True):
@@ -410,6 +438,6 @@ def print_summary(result: Mapping[str, Any]) -> None:
             print(f"  #{n:<7} {x:.4f} {y:.4f} {z:.4f}  "
                   + " ".join(f"{math.degrees(v):8.2f}" for v in q) + f"  {flags}  {sp:g}")
         return
-    print("path:")
+    print(f"path ({units}):" if units else "path:")
     for (x, y, z), n in zip(result["waypoints"], result["points"], strict=True):
         print(f"  #{n:<7} {x:.4f} {y:.4f} {z:.4f}")
