@@ -425,7 +425,7 @@ _SEARCH: Callable[..., int] = _search
 _ROWS: Callable[..., None] = _rows
 
 #: Arrays from this size on are mapped with transparent huge pages where the OS offers them.
-_HUGE_BYTES = 64 * 2**20
+_HUGE_BYTES = 4 * 2**20
 
 
 def _lazy_zeros(n: int, dtype: type) -> NDArray[Any]:
