@@ -67,7 +67,7 @@ def test_space_has_top_and_side_views_and_the_tightest_point(tmp_path, rs010n, f
     titles = [ax.get_title() for ax in fig.axes[1:]]
     assert titles[0].startswith("top view") and titles[1].startswith("side view")
     suptitle = fig._suptitle.get_text()
-    clearance = plots.clearance_text(result["min_clearance"])
+    clearance = plots.clearance_text(result["min_clearance"], scene.units)
     assert f"min clearance: {clearance}" in suptitle
     # the star, in each view, and named in the 3D legend with the certified clearance
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]

@@ -18,7 +18,11 @@ EXAMPLES = ROOT / "service" / "examples"
 
 
 def _example(name: str) -> dict[str, Any]:
-    return json.loads((EXAMPLES / f"{name}.json").read_text())
+    # the references predate scene units: the examples as they were then (unitless, so no
+    # default safety margin)
+    doc = json.loads((EXAMPLES / f"{name}.json").read_text())
+    doc.pop("units", None)
+    return doc
 
 
 def _variant(name: str, **changes: Any) -> dict[str, Any]:
