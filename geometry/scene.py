@@ -636,7 +636,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         ``{"cylinder": {"center", "radius", "height", "axis"}}`` (full height, axis default
         "z"); ``{"points": [n, ...]}`` or ``{"points": {"from": a, "to": b}}`` (1-based,
         inclusive). ``units`` (``"m"`` or ``"mm"``, optional): the scene's length unit.
-        ``safety_margin`` (>= 0; default 0, or 10 mm when ``units`` is given): clearance
+        ``safety_margin`` (>= 0; default 0, or 10 mm when ``units`` is given or a ``robot`` is):
         planned beyond the tool (see :attr:`Scene.safety_margin`).
     load_mesh : callable, optional
         ``load_mesh(obstacle_mapping, field_path) -> MeshSource``; required when the scene
@@ -735,7 +735,10 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    default_margin = DEFAULT_MARGIN_M / UNITS[stated] if stated else 0.0
+    # with units the default margin is 10 mm; a scene with a robot is in metres whether it
+    # says so or not (issue 25)
+    metric = stated or ("m" if doc.get("robot") is not None else "")
+    default_margin = DEFAULT_MARGIN_M / UNITS[metric] if metric else 0.0
     margin = as_number(doc.get("safety_margin", default_margin), "safety_margin",
                        nonnegative=True)
     grown = tool.size + margin
@@ -767,8 +770,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
         robot = parse_robot(doc["robot"], load_robot=load_robot, load_mesh=load_mesh)
         canonical["robot"] = robot.canonical
     # a scene with a robot is in metres (URDF's unit) whether it says so or not (its units
-    # then say nothing the robot does not: not hashed); its default margin is 10 mm only
-    # when the document states its units
+    # then say nothing the robot does not: not hashed; its margin is, when not 0)
     units = stated or ("m" if robot is not None else "")
     if stated and robot is None:  # absent when unitless: those scenes keep their hashes
         canonical["units"] = stated

@@ -8,8 +8,9 @@ triangles and overestimates by up to about a micrometre).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -70,6 +71,10 @@ def _rot_z_to(d: F64) -> F64:
     return np.eye(3) + vx + vx @ vx / (1 + c)
 
 
+#: The FCL objects of each World, built on its first certificate (dropped with the World).
+_FCL: weakref.WeakKeyDictionary[Any, list[Any]] = weakref.WeakKeyDictionary()
+
+
 def fcl_objects(world: World) -> list[fcl.CollisionObject]:
     """The scene's obstacles as FCL objects (built once per world).
 
@@ -78,7 +83,8 @@ def fcl_objects(world: World) -> list[fcl.CollisionObject]:
     """
     import fcl
 
-    if world._fcl is None:
+    objs = _FCL.get(world)
+    if objs is None:
         objs = []
         for mesh in world.meshes:
             verts = mesh.tris.reshape(-1, 3)
@@ -101,8 +107,8 @@ def fcl_objects(world: World) -> list[fcl.CollisionObject]:
                                                               ob.center)))
         for c in world.markers:
             objs.append(fcl.CollisionObject(fcl.Sphere(1e-12), fcl.Transform(c)))
-        world._fcl = objs
-    return world._fcl
+        _FCL[world] = objs
+    return objs
 
 
 def sweep(world: World, a: F64, b: F64) -> fcl.CollisionObject:
@@ -177,7 +183,7 @@ def exact_clearance(world: World, a: F64, b: F64) -> float:
                                                   box=box, h=h, r=r))
         if best == 0.0:
             return 0.0
-    for code, prm in world._exact_prims:
+    for code, prm in world.exact_primitives:
         best = min(best, clearance.primitive_clearance(code, prm, a, b))
     if len(world.markers):
         best = min(best, clearance.marker_clearance(a, b, world.markers, box=box, h=h, r=r))

@@ -119,8 +119,8 @@ class World:
         marker_idx: list[NDArray[np.int64]] = []
         budget = MAX_BIN_BYTES if max_bin_bytes is None else int(max_bin_bytes)
         self.mesh_stats: list[dict[str, Any]] = []
-        # (code, parameters) of the primitives' exact clearance functions, for certify
-        self._exact_prims: list[tuple[int, F64]] = []
+        #: (code, parameters) of the primitives' exact clearance functions (the certificate's)
+        self.exact_primitives: list[tuple[int, F64]] = []
         for i, ob in enumerate(scene.obstacles):
             if isinstance(ob, MeshObstacle):
                 v = np.asarray(ob.mesh.vertices, np.float64)
@@ -151,7 +151,7 @@ class World:
                 self.parts.append(prim)
                 exact = primitive(ob, kind, real_size, self.tol)
                 code = CYL_BOXTOOL_EXACT if exact.code == CYL_BOXTOOL else exact.code
-                self._exact_prims.append((code, exact.prm))
+                self.exact_primitives.append((code, exact.prm))
         self.markers = np.zeros((0, 3))
         if marker_idx:
             idx = np.unique(np.concatenate(marker_idx))
@@ -159,7 +159,6 @@ class World:
                                         scene.cells)[idx]
             self.markers = centres
             self.parts.append(Markers(centres, kind, size, self.tol))
-        self._fcl: list[Any] | None = None  # FCL objects, built by certify
 
     # ------------------------------------------------------------------ fast queries
 
