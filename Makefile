@@ -10,15 +10,15 @@ STAMP := $(VENV)/.antpath-installed
 JS := bench/js
 JS_STAMP := $(JS)/node_modules/.package-lock.json
 
-# The first run costs about two minutes (pip about a minute, numba compiling its kernels about
-# 30 s, both once); every step says what it does and pip and the warm-up show their progress.
+# The first run costs about three minutes (pip about a minute, numba compiling its kernels about
+# 90 s, both once); every step says what it does and pip and the warm-up show their progress.
 $(STAMP): pyproject.toml constraints.txt
 	@echo "antpath: [1/3] creating $(VENV) (first run only)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade "pip>=24"
 	@echo "antpath: [2/3] installing antpath and its locked dependencies (about a minute on a fresh machine)"
 	$(BIN)/python -m pip install --progress-bar on -c constraints.txt -e '.[dev]'
-	@echo "antpath: [3/3] compiling the numba kernels once (about 30 s; cached afterwards)"
+	@echo "antpath: [3/3] compiling the numba kernels once (about 90 s; cached afterwards)"
 	$(BIN)/python -m antpath.service.execution.warmup
 	touch $(STAMP)
 

@@ -22,10 +22,11 @@ def test_warmup_prints_one_line_per_step() -> None:
     assert warmup.main(out) == 0
     lines = out.getvalue().splitlines()
     assert [line.split(":")[1].strip() for line in lines[:4]] == [
-        f"step {i}/4" for i in range(1, 5)]
+        f"step {i}/5" for i in range(1, 5)]
+    assert lines[4].split(":")[1].strip() == "step 5/5" and "the arm" in lines[4], lines
     for line in lines[:4]:  # every stage is named as it starts
         assert "grid, paper/manual, paper/auto, default/manual, default/auto" in line, line
-    assert all(re.search(r"\.\.\. \d+\.\d s$", line) for line in lines[:4]), lines
+    assert all(re.search(r"\.\.\. \d+\.\d s$", line) for line in lines[:5]), lines
     assert lines[-1].startswith("antpath: numba kernels compiled and cached in")
 
 
@@ -48,7 +49,7 @@ def test_every_data_file_is_declared_package_data() -> None:
 def test_readme_says_what_the_first_run_costs() -> None:
     readme = (ROOT / "README.md").read_text()
     quick = readme[readme.index("## Quickstart"):readme.index("## Scene format")]
-    assert "about two minutes" in quick and "numba" in quick and "pip" in quick
+    assert "about three minutes" in quick and "numba" in quick and "pip" in quick
     assert "(~10 s)" not in quick
 
 
