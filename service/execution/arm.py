@@ -222,8 +222,8 @@ def follow_or_replan(arm: Arm, scene: Scene, grid: Grid, world: World,
             segments += len(out.motions)
             if replanned and result.mode == "auto":
                 result = replace(result, notes=tuple(result.notes) + (
-                    "the order was chosen on the tool's leg lengths; legs "
-                    f"{sorted(set(replanned))} were planned again for the arm afterwards",))
+                    f"legs {sorted(set(replanned))} (in visiting order) were planned again "
+                    "for the arm",))
             checks = {"samples": int(samples), "segments": int(segments),
                       "seconds": float(time.perf_counter() - t0),
                       "replanned_legs": sorted(set(replanned))}

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import IO
 
 import numpy as np
+from numpy.typing import NDArray
 
 from antpath import aco
 from antpath.aco.errors import ACOError
@@ -245,22 +247,41 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
     order_cost = None
     if request.objective == "time" and scene.robot is not None:
         order_cost = travel_time_estimate(scene, checked, grid)
-    result = aco.solve(grid, checked, segment_free=world.segments_free,
-                       rng=np.random.default_rng(request.seed), observer=observer,
-                       order_cost=order_cost)
-    cert = world.certify(result.waypoints)
-    if not cert.safe:
-        seg = cert.unsafe_segments[0]
-        a, b = result.waypoints[seg], result.waypoints[seg + 1]
-        raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches an "
-                              "obstacle; this is a bug, please report it with the recording")
-    arm_path = robot_checks = None
-    if arm is not None:  # the arm's certificate: one stage
+    # Strategy: the arm's leg lengths, lazily. The order is solved on the tool's leg lengths
+    # (lower bounds of the arm's: the arm only removes movement points); a leg the arm had
+    # to plan again enters the order's matrix with its own length and the order is solved
+    # again, until every leg of the chosen order is one the arm follows as planned.
+    arm_lengths: dict[tuple[int, int], float] = {}
+    for _ in range(MAX_ARM_REORDERS + 1):
+        result = aco.solve(grid, checked, segment_free=world.segments_free,
+                           rng=np.random.default_rng(request.seed), observer=observer,
+                           order_cost=_with_lengths(order_cost, arm_lengths))
+        cert = world.certify(result.waypoints)
+        if not cert.safe:
+            seg = cert.unsafe_segments[0]
+            a, b = result.waypoints[seg], result.waypoints[seg + 1]
+            raise UnsafePathError(f"segment {seg} from {a.tolist()} to {b.tolist()} touches "
+                                  "an obstacle; this is a bug, please report it with the "
+                                  "recording")
+        arm_path = robot_checks = None
+        if arm is None:
+            break
         from antpath.service.execution.arm import follow_or_replan
 
-        result, cert, arm_path, robot_checks = follow_or_replan(
+        result, cert, arm_path, robot_checks = follow_or_replan(  # the arm's certificate
             arm, scene, grid, world, checked, result, cert, seed=request.seed,
             field="points" if request.points is not None else "waypoints")
+        new = {(leg.from_index, leg.to_index): float(leg.optimum)
+               for k, leg in enumerate(result.legs) if k in robot_checks["replanned_legs"]}
+        settled = new.keys() <= arm_lengths.keys()
+        if result.mode != "auto" or checked.preset == "paper" or settled:
+            if arm_lengths:
+                result = replace(result, notes=tuple(result.notes) + (
+                    f"the order was solved again with the arm's lengths of legs "
+                    f"{sorted(arm_lengths)} (0-based waypoints), which the arm had to plan "
+                    "again",))
+            break
+        arm_lengths.update(new)
     timing = trajectory = None
     if arm_path is not None and scene.robot is not None:  # toppra on the arm's joint path
         timing, trajectory = arm_timing(result, cert, scene, arm_path, request)
@@ -272,6 +293,26 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
                       units=scene.units, timing=timing, trajectory=trajectory,
                       robot=scene.robot, arm=arm_path,
                       robot_checks=robot_checks)
+
+
+#: How often an auto-mode robot plan solves its order again with the arm's leg lengths.
+MAX_ARM_REORDERS = 3
+
+
+def _with_lengths(cost: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None,
+                  lengths: dict[tuple[int, int], float]
+                  ) -> Callable[[NDArray[np.float64]], NDArray[np.float64]] | None:
+    """The order's cost with some legs' lengths replaced by the arm's (both directions)."""
+    if not lengths:
+        return cost
+
+    def with_arm(d: NDArray[np.float64]) -> NDArray[np.float64]:
+        d = np.array(d, np.float64)
+        for (i, j), length in lengths.items():
+            d[i, j] = d[j, i] = max(d[i, j], length)
+        return d if cost is None else cost(d)
+
+    return with_arm
 
 
 def _trapezoid(d: np.ndarray, v: float, a: float) -> np.ndarray:

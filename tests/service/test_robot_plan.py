@@ -348,3 +348,18 @@ def test_masked_grid_removes_the_cells_and_their_moves(connectivity):
     old = np.asarray(grid.allowed)
     other = ~np.isin(mov, [8, 31]) & ~np.isin(np.arange(grid.n_points), [7, 30])[:, None]
     assert np.array_equal(allowed[other], old[other])
+
+
+@pytest.mark.slow
+def test_auto_mode_orders_on_the_arms_leg_lengths(tmp_path):
+    # the tool alone would go A -> B under the bar, then up to C above B; the arm must go
+    # over the bar, which makes A -> B long: the order is solved again with the arm's
+    # lengths of the legs it had to plan again, and A -> C -> B wins
+    a, b, c = (-0.3, 0.1, 0.06), (0.3, 0.1, 0.06), (0.3, 0.1, 0.35)
+    planner = antpath.Planner(antpath.load_scene(_bar_scene(tmp_path), base_dir=tmp_path))
+    report = planner.plan([a, b, c], mode="auto", seed=1)
+    assert report.order == (0, 2, 1)
+    assert any("solved again with the arm's lengths" in n and "(0, 1)" in n
+               for n in report.result.notes), report.result.notes
+    as_the_tool_would = planner.plan([a, b, c], mode="manual", seed=1)
+    assert as_the_tool_would.length > report.length
