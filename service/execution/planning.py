@@ -12,7 +12,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from typing import IO
+from typing import IO, TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,8 +26,17 @@ from antpath.geometry.collision import Certificate, World
 from antpath.geometry.grid import Grid
 from antpath.geometry.scene import Scene
 from antpath.report import PlanReport
-from antpath.request import PlanRequest
-from antpath.service.execution.timing import Timing, blended, trapezoid_times
+from antpath.request import PlanRequest, request_fields
+from antpath.service.execution.timing import (
+    Timing,
+    blended,
+    rest_to_rest_seconds,
+    trapezoid_times,
+)
+
+if TYPE_CHECKING:
+    from antpath.geometry.robot.arm import ArmPath
+    from antpath.geometry.robot.kinematics import Kinematics
 
 __all__ = ["MAX_MATRIX_WORK", "PARAM_NAMES", "Tee", "UnsafePathError", "ant_walks",
            "check_auto_work", "plan_report", "solver_params", "validate_request"]
@@ -129,8 +138,11 @@ def with_units(checked: ValidatedPlan, units: str) -> ValidatedPlan:
 
 
 def check_timing(request: PlanRequest) -> None:
-    """``tool_speed`` and ``tool_acceleration``: both or neither, each finite and ``> 0``."""
-    for name in ("tool_speed", "tool_acceleration", "move_tolerance", "trajectory"):
+    """Check the request's number fields (finite, ``> 0``) and the timing's pair.
+
+    ``tool_speed`` and ``tool_acceleration`` come both or neither.
+    """
+    for name in (f.name for f in request_fields() if f.kind == "float"):
         value = getattr(request, name)
         if value is not None and not (isinstance(value, int | float)
                                       and not isinstance(value, bool)
@@ -245,8 +257,8 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
         check_targets(arm, grid, checked, "points" if request.points is not None
                       else "waypoints")
     order_cost = None
-    if request.objective == "time" and scene.robot is not None:
-        order_cost = travel_time_estimate(scene, checked, grid)
+    if request.objective == "time" and arm is not None:
+        order_cost = travel_time_estimate(scene, checked, grid, arm.kin)
     # Strategy: the arm's leg lengths, lazily. The order is solved on the tool's leg lengths
     # (lower bounds of the arm's: the arm only removes movement points); a leg the arm had
     # to plan again enters the order's matrix with its own length and the order is solved
@@ -283,8 +295,8 @@ def _plan(scene: Scene, grid: Grid, request: PlanRequest, checked: ValidatedPlan
             break
         arm_lengths.update(new)
     timing = trajectory = None
-    if arm_path is not None and scene.robot is not None:  # toppra on the arm's joint path
-        timing, trajectory = arm_timing(result, cert, scene, arm_path, request)
+    if arm is not None and arm_path is not None:  # toppra on the arm's joint path
+        timing, trajectory = arm_timing(result, cert, scene, arm_path, request, arm.kin)
     elif request.tool_speed is not None and request.tool_acceleration is not None:
         timing = plan_timing(result, cert, scene, speed=request.tool_speed,
                              acceleration=request.tool_acceleration)
@@ -315,15 +327,8 @@ def _with_lengths(cost: Callable[[NDArray[np.float64]], NDArray[np.float64]] | N
     return with_arm
 
 
-def _trapezoid(d: np.ndarray, v: float, a: float) -> np.ndarray:
-    """Seconds to move ``d`` (>= 0) from rest to rest at speed ``v``, acceleration ``a``."""
-    d = np.asarray(d, np.float64)
-    if not math.isfinite(v):
-        return np.zeros_like(d)
-    return np.where(d >= v * v / a, d / v + v / a, 2.0 * np.sqrt(d / a))
-
-
-def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # type: ignore[no-untyped-def]
+def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid,
+                         kin: Kinematics):  # type: ignore[no-untyped-def]
     """``objective="time"``: (K, K) leg lengths -> estimated seconds of each leg.
 
     A leg's estimate is the larger of the TCP's rest-to-rest time over the leg's length
@@ -332,13 +337,10 @@ def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # t
     orientation, the pair of valid branches that moves least): the arm's joints, not the
     tool's length, often decide how long a move takes.
     """
-    from antpath.geometry.robot.kinematics import Kinematics
-
     spec = scene.robot
     assert spec is not None
     model = spec.robot_model
     vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
-    kin = Kinematics(model, tcp=spec.tcp)
     xyz = (checked.exact if checked.exact is not None
            else np.asarray(grid.points, np.float64)[checked.targets])
     k = len(xyz)
@@ -353,15 +355,15 @@ def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # t
         q = q[np.arange(k), first][:, None, :]
     # Strategy: every pair of targets, every pair of branches, the slowest joint at once
     dq = np.abs(q[:, None, :, None, :] - q[None, :, None, :, :])   # (K, K, b, b, 6)
-    tj = np.stack([_trapezoid(np.nan_to_num(dq[..., j]), vel[j], acc[j]) for j in range(6)],
-                  axis=-1)
+    tj = np.stack([rest_to_rest_seconds(np.nan_to_num(dq[..., j]), vel[j], acc[j])
+                   for j in range(6)], axis=-1)
     tj = np.where(np.isfinite(dq).all(axis=-1, keepdims=True), tj, np.inf)
     joint_t = tj.max(axis=-1).min(axis=(2, 3))                     # (K, K)
     tcp = math.inf if spec.tcp_speed is None else float(spec.tcp_speed)
     a_min = float(np.min(acc))
 
     def cost(lengths: np.ndarray) -> np.ndarray:
-        tool_t = _trapezoid(np.asarray(lengths, np.float64), tcp, a_min)
+        tool_t = rest_to_rest_seconds(np.asarray(lengths, np.float64), tcp, a_min)
         out = np.maximum(tool_t, np.where(np.isfinite(joint_t), joint_t, 0.0))
         np.fill_diagonal(out, 0.0)
         return np.where(np.isfinite(lengths), out, np.inf)
@@ -373,15 +375,15 @@ def travel_time_estimate(scene: Scene, checked: ValidatedPlan, grid: Grid):  # t
 MAX_TRAJECTORY_SAMPLES = 1_000_000
 
 
-def arm_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, arm_path: object,
-               request: PlanRequest) -> tuple[Timing | None, tuple[np.ndarray, np.ndarray] | None]:
+def arm_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, arm_path: ArmPath,
+               request: PlanRequest, kin: Kinematics
+               ) -> tuple[Timing | None, tuple[np.ndarray, np.ndarray] | None]:
     """The arm's time-optimal timing (:mod:`.robot_timing`) and, when asked, its trajectory.
 
     Limits: the model's joint velocities and accelerations (KHI's ``joint_limits.yaml``), the
     TCP speed capped by ``robot.tcp_speed`` (or the request's ``tool_speed``). No timing
     when the model has no limits.
     """
-    from antpath.geometry.robot.kinematics import Kinematics
     from antpath.service.execution.robot_timing import joint_path, time_optimal
 
     spec = scene.robot
@@ -390,10 +392,9 @@ def arm_timing(result: aco.PlanResult, cert: Certificate, scene: Scene, arm_path
     vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
     if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(acc))):
         return None, None
-    kin = Kinematics(model, tcp=spec.tcp)
-    flags = [tuple(bool(v) for v in f) for f in np.asarray(arm_path.flags)]  # type: ignore[attr-defined]
-    path = joint_path(kin, np.asarray(arm_path.joints), flags,  # type: ignore[attr-defined,arg-type]
-                      [str(m) for m in arm_path.motions])  # type: ignore[attr-defined]
+    flags = [tuple(bool(v) for v in f) for f in np.asarray(arm_path.flags)]
+    path = joint_path(kin, np.asarray(arm_path.joints), flags,  # type: ignore[arg-type]
+                      [str(m) for m in arm_path.motions])
     go = blended(result.waypoints, np.asarray(cert.waypoint_clearance, np.float64),
                  leg_ends(result), margin=float(scene.safety_margin), minimum=1e-3)
     cap = spec.tcp_speed if spec.tcp_speed is not None else request.tool_speed

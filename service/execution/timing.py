@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Timing", "blended", "trapezoid_times"]
+__all__ = ["Timing", "blended", "rest_to_rest_seconds", "trapezoid_times"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +78,18 @@ def blended(xyz: NDArray[np.float64], clearance: NDArray[np.float64], targets: N
                       np.minimum(seg[:-1], seg[1:]) / 2)
     out[1:-1] = np.isfinite(room) & (room >= minimum) & ~np.asarray(targets, bool)[1:-1]
     return out
+
+
+def rest_to_rest_seconds(d: NDArray[np.float64], v: float, a: float) -> NDArray[np.float64]:
+    """Seconds to move each distance ``d`` (>= 0) from rest to rest.
+
+    At most speed ``v`` and acceleration ``a`` (a triangle profile where ``d`` is too short
+    to reach ``v``); zero for an unbounded speed.
+    """
+    d = np.asarray(d, np.float64)
+    if not math.isfinite(v):
+        return np.zeros_like(d)
+    return np.where(d >= v * v / a, d / v + v / a, 2.0 * np.sqrt(d / a))
 
 
 def trapezoid_times(xyz: NDArray[np.float64], stops: NDArray[np.bool_], *, speed: float,
