@@ -180,19 +180,7 @@ class Grid:
         return safety_values(self.mov, self.obs)
 
     def locate(self, xyz: NDArray[np.float64]) -> NDArray[np.int64]:
-        """0-based index of the point whose cell contains each position.
-
-        Parameters
-        ----------
-        xyz : (M, 3) float64
-            World positions. A position on a shared face belongs to the higher cell, the
-            workspace's upper faces to the last cell.
-
-        Returns
-        -------
-        (M,) int64
-            Point indices, ``-1`` for positions outside the workspace (or non-finite).
-        """
+        """``(M,) int64`` point of the cell holding each position: :meth:`LatticeSpec.locate`."""
         return self.spec.locate(xyz)
 
     def edge_count(self) -> int:
