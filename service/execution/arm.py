@@ -30,6 +30,7 @@ from antpath.geometry.grid import Grid, make_grid
 from antpath.geometry.lattice import endpoint_mask
 from antpath.geometry.robot.arm import POINT_REASONS, Arm, ArmFailure, ArmPath, require_arm
 from antpath.geometry.scene import Scene
+from antpath.service.execution.cache import LRU
 
 __all__ = ["BANDS", "arm_for", "check_targets", "clear_arms", "follow_or_replan", "masked_grid",
            "point_counts"]
@@ -41,7 +42,8 @@ BANDS = (0.15, 0.3)
 SEGMENT_STEP = 0.5
 
 
-_ARMS: dict[str, Arm] = {}
+#: The last two scenes' arms, by content hash (the service's one cache type).
+_ARMS: LRU[Arm] = LRU(2)
 
 
 def arm_for(scene: Scene, world: World) -> Arm:
@@ -51,14 +53,10 @@ def arm_for(scene: Scene, world: World) -> Arm:
     a second plan on the same scene reuses it. The links and the tool mesh keep the scene's
     ``safety_margin``, as the tool does.
     """
-    assert scene.robot is not None
-    arm = _ARMS.get(scene.content_hash)
-    if arm is None:
-        arm = Arm(scene.robot, world, margin=scene.safety_margin)
-        while len(_ARMS) >= 2:
-            _ARMS.pop(next(iter(_ARMS)))
-        _ARMS[scene.content_hash] = arm
-    return arm
+    spec = scene.robot
+    assert spec is not None
+    return _ARMS.get_or_make(scene.content_hash,
+                             lambda: Arm(spec, world, margin=scene.safety_margin))
 
 
 def clear_arms() -> None:
