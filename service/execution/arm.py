@@ -69,7 +69,8 @@ def check_targets(arm: Arm, grid: Grid, checked: ValidatedPlan, field: str) -> N
 
     ``field`` is ``"waypoints"`` or ``"points"``: the error names ``field[i]``.
     """
-    pts = np.asarray(grid.points, np.float64)[checked.targets]
+    pts = (checked.exact if checked.exact is not None
+           else np.asarray(grid.points, np.float64)[checked.targets])  # where the tool goes
     require_arm(arm, pts, [f"{field}[{i}]" for i in range(len(pts))])
 
 
