@@ -64,7 +64,8 @@ lint: $(STAMP)
 	cd $(TYPECHECK) && $(CURDIR)/$(BIN)/mypy --config-file $(CURDIR)/pyproject.toml
 
 bench: $(STAMP)
-	$(BIN)/python -m pip install -q -c constraints.txt 'ompl==2.0.1'
+	# the bench extra: the anchors some sections compare with (Pinocchio, OR-Tools, LKH, OMPL)
+	$(BIN)/python -m pip install -q -c constraints.txt -e '.[dev,bench]' 'ompl==2.0.1'
 	$(BIN)/python -m bench
 
 # The robot program goldens (tests/data/programs/) and docs/programs.md's samples, from the
