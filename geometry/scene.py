@@ -671,6 +671,8 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
     """
     doc = as_mapping(doc, "scene")
     stated = parse_units(doc)
+    # a scene with a robot is in metres (URDF's unit) whether it says so or not
+    units = stated or ("m" if doc.get("robot") is not None else "")
     check_keys(doc, _TOP_KEYS, "")
     if "workspace" not in doc:
         raise _fail("workspace", "missing")
@@ -735,10 +737,7 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
                 raise _fail("tool.box", "the box tool is larger than the workspace")
             tool = Tool("box", h)
 
-    # with units the default margin is 10 mm; a scene with a robot is in metres whether it
-    # says so or not (issue 25)
-    metric = stated or ("m" if doc.get("robot") is not None else "")
-    default_margin = DEFAULT_MARGIN_M / UNITS[metric] if metric else 0.0
+    default_margin = DEFAULT_MARGIN_M / UNITS[units] if units else 0.0  # with units: 10 mm
     margin = as_number(doc.get("safety_margin", default_margin), "safety_margin",
                        nonnegative=True)
     grown = tool.size + margin
@@ -769,9 +768,8 @@ def parse_scene(doc: Mapping[str, Any], *, load_mesh: MeshLoader | None = None,
 
         robot = parse_robot(doc["robot"], load_robot=load_robot, load_mesh=load_mesh)
         canonical["robot"] = robot.canonical
-    # a scene with a robot is in metres (URDF's unit) whether it says so or not (its units
-    # then say nothing the robot does not: not hashed; its margin is, when not 0)
-    units = stated or ("m" if robot is not None else "")
+    # a robot scene's stated units say nothing its robot does not: not hashed (its margin
+    # is, when not 0)
     if stated and robot is None:  # absent when unitless: those scenes keep their hashes
         canonical["units"] = stated
     digest = hashlib.sha256(json.dumps(canonical, sort_keys=True, separators=(",", ":"))
